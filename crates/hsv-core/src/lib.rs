@@ -1,0 +1,108 @@
+//! The vocabulary every other hsv crate speaks.
+//!
+//! Architecture invariant: this crate depends on nothing internal. It defines
+//! - [`Plant`]: a continuous-time system ẋ = f(t, x, u) (spec `fahv-model.md` §3),
+//! - [`Integrator`]: a one-step method advancing a [`Plant`] (RK4 lives in [`integrate`]),
+//! - [`Observer`]: a disturbance estimator for one channel (paper Eq. 9–13, spec §5),
+//! - [`Controller`]: a control law mapping reference and measurement to a command,
+//! - [`ControlModel`]: the nominal control-oriented model of spec §4 (paper Eq. 4–8)
+//!   through which controllers and observers see the vehicle. They never see the truth plant.
+//!
+//! Units everywhere: ft, slug, s, lbf, rad (per unit width of the vehicle). Degrees only at the edges.
+
+pub mod integrate;
+pub mod types;
+
+pub use integrate::{Integrator, Rk4, StateVector};
+pub use types::*;
+
+/// A continuous-time dynamic system ẋ = f(t, x, u).
+///
+/// `derivative` must be pure: the same arguments give the same result, and it never panics on finite
+/// input (a non-finite result is reported by the caller that checks [`StateVector::is_finite`]).
+pub trait Plant {
+    /// The state vector.
+    type State: StateVector;
+    /// The input applied over a step (held constant by the integrator).
+    type Input: Copy;
+    /// ẋ = f(t, x, u).
+    fn derivative(&self, t: f64, x: &Self::State, u: &Self::Input) -> Self::State;
+}
+
+/// A disturbance estimator for one channel.
+///
+/// Called once per control step with the channel's signals; returns the estimate D̂ to use in this
+/// step's control law. "No observer" is the [`NoObserver`] value, not a code path.
+pub trait Observer {
+    /// What the observer reads each step.
+    type Input;
+    /// What it returns.
+    type Estimate;
+    /// Advances the observer over `dt` [s] with this step's `input` and returns the estimate.
+    fn update(&mut self, dt: f64, input: &Self::Input) -> Self::Estimate;
+    /// Returns the observer to its initial state (weights, internal states).
+    fn reset(&mut self) {}
+}
+
+/// A scalar channel observer as the controllers hold it: boxed, sendable to a worker thread.
+pub type BoxedChannelObserver = Box<dyn Observer<Input = ChannelSignals, Estimate = f64> + Send>;
+
+/// The observer that estimates nothing: D̂ = 0 ("SMPC alone").
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoObserver;
+
+impl Observer for NoObserver {
+    type Input = ChannelSignals;
+    type Estimate = f64;
+    fn update(&mut self, _dt: f64, _input: &ChannelSignals) -> f64 {
+        0.0
+    }
+}
+
+/// A control law.
+pub trait Controller {
+    /// The commanded trajectory (value and derivatives).
+    type Reference;
+    /// What the controller measures.
+    type Measurement;
+    /// What it commands (before the runner's saturation).
+    type Command;
+    /// Computes the command for this control step; `dt` [s] is the control period.
+    fn control(&mut self, dt: f64, r: &Self::Reference, y: &Self::Measurement) -> Self::Command;
+    /// Internal signals of the last step, for the trace (allocation-free, fixed layout).
+    fn telemetry(&self) -> ControlTelemetry {
+        ControlTelemetry::default()
+    }
+    /// Returns the controller (and its observers and differentiators) to its initial state.
+    fn reset(&mut self) {}
+}
+
+/// The FAHV controller as the runner holds it.
+pub type BoxedFahvController =
+    Box<dyn Controller<Reference = Reference, Measurement = Measurement, Command = Command> + Send>;
+
+/// The nominal control-oriented model of spec §4 (paper Eq. 4–8): each channel written as
+/// ż = f + g·u + D with the lumped disturbance D unknown to the controller.
+///
+/// Implemented by `hsv-dynamics` from nominal coefficients; controllers and observers only see this.
+pub trait ControlModel {
+    /// Velocity channel V̇ = f_V + g_V φ: f_V = (T₀(α) cos α − D)/m − g sin γ, g_V = T_φ(α) cos α / m
+    /// [ft/s², ft/s² per unit φ]. `delta_e` [rad] enters the drag.
+    fn velocity(&self, x: &RigidState, delta_e: f64) -> Affine;
+    /// Flight-path channel γ̇ = f_γ + g_γ α with the elevator lift at the fixed value `delta_e_ref`
+    /// [rad]: f_γ = q̄S(CL0 + CL_δe δe⁻)/(mV) − g cos γ/V [rad/s], g_γ = q̄S CL_α/(mV) [1/s].
+    fn flight_path(&self, x: &RigidState, delta_e_ref: f64) -> Affine;
+    /// Angle-of-attack channel α̇ = f_α + q: f_α = −f_γ − g_γ α [rad/s], g_α = 1.
+    fn angle_of_attack(&self, x: &RigidState, delta_e_ref: f64) -> Affine {
+        let fg = self.flight_path(x, delta_e_ref);
+        Affine {
+            f: -fg.f - fg.g * x.alpha,
+            g: 1.0,
+        }
+    }
+    /// Pitch channel q̇ = f_q + g_q δe: f_q = [z_T T + q̄Sc̄(CM0 + CM_α α + CM_α² α²)]/Iyy [rad/s²],
+    /// g_q = q̄Sc̄ CM_δe/Iyy [rad/s² per rad]; the thrust T uses the fuel ratio `phi` [-].
+    fn pitch(&self, x: &RigidState, phi: f64) -> Affine;
+    /// Gravitational acceleration g [ft/s²] the model uses.
+    fn gravity(&self) -> f64;
+}

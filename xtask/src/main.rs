@@ -1,0 +1,2 @@
+//! `cargo xtask`: placeholder, filled in below.
+fn main() {}

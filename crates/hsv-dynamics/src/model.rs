@@ -1,0 +1,108 @@
+//! The control-oriented model of spec §4 (paper Eq. 4–8) from nominal coefficients, η = 0, and the
+//! small-angle thrust terms dropped:
+//! ```text
+//! V̇ = f_V + g_V φ + D_V    f_V = (T₀(α) cos α − D)/m − g sin γ       g_V = T_φ(α) cos α / m
+//! γ̇ = f_γ + g_γ α + D_γ    f_γ = q̄S(CL0 + CL_δe δe⁻)/(mV) − g cos γ/V   g_γ = q̄S CL_α/(mV)
+//! α̇ = f_α + q + D_α        f_α = −f_γ − g_γ α
+//! q̇ = f_q + g_q δe + D_q   f_q = [z_T T + q̄Sc̄(CM0 + CM_α α + CM_α² α²)]/Iyy   g_q = q̄Sc̄ CM_δe/Iyy
+//! ```
+//! With a canard, CL_δe and CM_δe are replaced by CL_δe + k_ec CL_δc and CM_δe + k_ec CM_δc.
+
+use hsv_aero::{AeroState, CoefficientScaling, Vehicle, forces};
+use hsv_core::{Affine, Command, ControlModel, Plant, RigidState};
+
+use crate::plant::{FahvPlant, FahvState, idx};
+
+/// The nominal control-oriented model (what the controllers know).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NominalModel {
+    /// Nominal vehicle data (the truth plant may scale it; this model never does).
+    pub vehicle: Vehicle,
+}
+
+impl NominalModel {
+    /// The model of a vehicle's nominal data.
+    pub fn new(vehicle: Vehicle) -> Self {
+        NominalModel { vehicle }
+    }
+
+    fn qbar_s(&self, x: &RigidState) -> f64 {
+        let rho = self.vehicle.atmosphere.density(x.h);
+        0.5 * rho * x.v * x.v * self.vehicle.s_ref
+    }
+}
+
+impl ControlModel for NominalModel {
+    fn velocity(&self, x: &RigidState, delta_e: f64) -> Affine {
+        let veh = &self.vehicle;
+        let f = forces(
+            veh,
+            &CoefficientScaling::NOMINAL,
+            &AeroState {
+                v: x.v,
+                h: x.h,
+                alpha: x.alpha,
+                delta_e,
+                phi: 0.0,
+                eta: [0.0; 3],
+            },
+        );
+        let ca = x.alpha.cos();
+        let (t_phi, _) = veh.thrust.t_phi(x.alpha);
+        let (t_0, _) = veh.thrust.t_0(x.alpha);
+        Affine {
+            f: (t_0 * ca - f.drag) / veh.mass - veh.gravity * x.gamma.sin(),
+            g: t_phi * ca / veh.mass,
+        }
+    }
+
+    fn flight_path(&self, x: &RigidState, delta_e_ref: f64) -> Affine {
+        let veh = &self.vehicle;
+        let mv = veh.mass * x.v;
+        let qs = self.qbar_s(x);
+        let cl_de = veh.aero.cl_de + veh.canard.k_ec * veh.canard.cl_dc;
+        Affine {
+            f: qs * (veh.aero.cl0 + cl_de * delta_e_ref) / mv - veh.gravity * x.gamma.cos() / x.v,
+            g: qs * veh.aero.cl_alpha / mv,
+        }
+    }
+
+    fn pitch(&self, x: &RigidState, phi: f64) -> Affine {
+        let veh = &self.vehicle;
+        let a = &veh.aero;
+        let qsc = self.qbar_s(x) * veh.c_bar;
+        let (t_phi, _) = veh.thrust.t_phi(x.alpha);
+        let (t_0, _) = veh.thrust.t_0(x.alpha);
+        let thrust = t_phi * phi + t_0;
+        let al = x.alpha;
+        let cm_de = a.cm_de + veh.canard.k_ec * veh.canard.cm_dc;
+        Affine {
+            f: (veh.z_t * thrust + qsc * (a.cm0 + a.cm_alpha * al + a.cm_alpha2 * al * al)) / veh.iyy,
+            g: qsc * cm_de / veh.iyy,
+        }
+    }
+
+    fn gravity(&self) -> f64 {
+        self.vehicle.gravity
+    }
+}
+
+/// The true lumped disturbances [D_V, D_γ, D_α, D_q] of spec §4 at (t, x, u): the truth plant's rate
+/// minus the nominal model's, each channel with its own input (φ, α, q, δe) and the fixed elevator
+/// value `delta_e_ref` [rad] in f_γ. Units: ft/s², rad/s, rad/s, rad/s².
+pub fn lumped_disturbances(
+    plant: &FahvPlant,
+    model: &impl ControlModel,
+    t: f64,
+    x: &FahvState,
+    u: &Command,
+    delta_e_ref: f64,
+) -> [f64; 4] {
+    let dx = plant.derivative(t, x, u);
+    let r = crate::plant::rigid(x);
+    let dv = dx[idx::V] - model.velocity(&r, u.delta_e).eval(u.phi);
+    let dg = dx[idx::GAMMA] - model.flight_path(&r, delta_e_ref).eval(r.alpha);
+    let da = dx[idx::ALPHA] - model.angle_of_attack(&r, delta_e_ref).eval(r.q);
+    let dq = dx[idx::Q] - model.pitch(&r, u.phi).eval(u.delta_e);
+    [dv, dg, da, dq]
+}

@@ -1,0 +1,334 @@
+//! The control laws (paper Eq. 14–24 velocity, Eq. 26–54 altitude; spec §5 with the signs re-derived).
+
+use hsv_core::{
+    BoxedChannelObserver, Channel, ChannelSignals, ChannelTelemetry, Command, ControlModel,
+    ControlTelemetry, Controller, Measurement, Reference,
+};
+use hsv_td::Differentiator;
+
+use crate::params::{ChannelGains, SmpcError, SmpcParams};
+
+/// The elevator value δe⁻ used in f_γ (spec §4).
+///
+/// Feeding the last applied δe into f_γ closes a fast positive loop through the elevator's lift
+/// (spec §4), so the model uses a fixed value (by default the trim elevator at the initial
+/// condition) or a slow low-pass of the applied elevator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ElevatorReference {
+    /// A fixed δe⁻ [rad].
+    Fixed(f64),
+    /// A first-order low-pass of the applied δe with time constant `tau` [s] (≳ 30 s),
+    /// starting at `value` [rad].
+    LowPass {
+        /// Time constant [s].
+        tau: f64,
+        /// Current value [rad].
+        value: f64,
+    },
+}
+
+impl ElevatorReference {
+    fn value(&self) -> f64 {
+        match *self {
+            ElevatorReference::Fixed(v) => v,
+            ElevatorReference::LowPass { value, .. } => value,
+        }
+    }
+    fn advance(&mut self, dt: f64, applied: f64) {
+        if let ElevatorReference::LowPass { tau, value } = self {
+            *value += (applied - *value) * (dt / *tau).min(1.0);
+        }
+    }
+}
+
+/// A PI sliding surface s = e + c ∫e dt (paper Eq. 16, 28, 40, 46, 52).
+#[derive(Debug, Clone, Copy)]
+struct PiSurface {
+    gains: ChannelGains,
+    integral: f64,
+}
+
+impl PiSurface {
+    fn new(gains: ChannelGains) -> Self {
+        PiSurface {
+            gains,
+            integral: 0.0,
+        }
+    }
+    fn surface(&self, e: f64) -> f64 {
+        e + self.gains.c * self.integral
+    }
+    fn advance(&mut self, dt: f64, e: f64) {
+        self.integral += e * dt;
+    }
+    /// The virtual-command law of steps 1–3 (Eq. 37, 42, 48): u_d = g⁻¹(−s/T − f − D̂ + ż_d − c e).
+    fn virtual_command(&self, s: f64, e: f64, f: f64, g: f64, d_hat: f64, zd_dot: f64) -> f64 {
+        (-s / self.gains.t_pred - f - d_hat + zd_dot - self.gains.c * e) / g
+    }
+    /// The weighted law of the V and q channels (Eq. 24, 54):
+    /// u = −(T²g² + R)⁻¹ T g [s + T (f + D̂ − ż_d + c e)].
+    fn weighted_command(&self, s: f64, e: f64, f: f64, g: f64, d_hat: f64, zd_dot: f64) -> f64 {
+        let t = self.gains.t_pred;
+        -(t * g) / (t * t * g * g + self.gains.r) * (s + t * (f + d_hat - zd_dot + self.gains.c * e))
+    }
+}
+
+/// The velocity SMPC with PI sliding surface (paper §3.2, Eq. 14–25).
+pub struct VelocitySmpc {
+    surface: PiSurface,
+    observer: BoxedChannelObserver,
+    telemetry: ChannelTelemetry,
+}
+
+impl VelocitySmpc {
+    /// A velocity loop with its gains and observer.
+    pub fn new(gains: ChannelGains, observer: BoxedChannelObserver) -> Self {
+        VelocitySmpc {
+            surface: PiSurface::new(gains),
+            observer,
+            telemetry: ChannelTelemetry::default(),
+        }
+    }
+
+    /// The fuel ratio command φ [-] (unsaturated).
+    pub fn step(
+        &mut self,
+        dt: f64,
+        model: &impl ControlModel,
+        r: &Reference,
+        y: &Measurement,
+    ) -> f64 {
+        let e = y.x.v - r.v;
+        let s = self.surface.surface(e);
+        let aff = model.velocity(&y.x, y.u_applied.delta_e);
+        let d_hat = self.observer.update(
+            dt,
+            &ChannelSignals {
+                e,
+                s,
+                z: y.x.v,
+                model_rate: aff.eval(y.u_applied.phi),
+            },
+        );
+        let phi = self
+            .surface
+            .weighted_command(s, e, aff.f, aff.g, d_hat, r.v_dot);
+        self.surface.advance(dt, e);
+        self.telemetry = ChannelTelemetry {
+            command: r.v,
+            command_dot: r.v_dot,
+            error: e,
+            surface: s,
+            estimate: d_hat,
+        };
+        phi
+    }
+
+    fn reset(&mut self) {
+        self.surface.integral = 0.0;
+        self.observer.reset();
+        self.telemetry = ChannelTelemetry::default();
+    }
+}
+
+/// The altitude backstepping chain with SMPC in each step (paper §3.3, Eq. 26–56):
+/// h → γ_d → α_d → q_d → δe.
+pub struct AltitudeSmpc {
+    h: PiSurface,
+    gamma: PiSurface,
+    alpha: PiSurface,
+    q: PiSurface,
+    /// Differentiators of γ_d, α_d, q_d.
+    td: [Box<dyn Differentiator + Send>; 3],
+    /// Observers of D_γ, D_α, D_q.
+    observers: [BoxedChannelObserver; 3],
+    elevator_ref: ElevatorReference,
+    elevator_ref0: ElevatorReference,
+    telemetry: [ChannelTelemetry; 4],
+}
+
+impl AltitudeSmpc {
+    /// An altitude chain with its gains, differentiators and the observers of γ, α, q.
+    pub fn new(
+        params: &SmpcParams,
+        observers: [BoxedChannelObserver; 3],
+        elevator_ref: ElevatorReference,
+    ) -> Result<Self, SmpcError> {
+        let build = |i: usize, channel: &'static str| {
+            params.td[i]
+                .build()
+                .map_err(|source| SmpcError::Differentiator { channel, source })
+        };
+        Ok(AltitudeSmpc {
+            h: PiSurface::new(params.h),
+            gamma: PiSurface::new(params.gamma),
+            alpha: PiSurface::new(params.alpha),
+            q: PiSurface::new(params.q),
+            td: [build(0, "gamma")?, build(1, "alpha")?, build(2, "q")?],
+            observers,
+            elevator_ref,
+            elevator_ref0: elevator_ref,
+            telemetry: [ChannelTelemetry::default(); 4],
+        })
+    }
+
+    /// The elevator command δe [rad] (unsaturated).
+    pub fn step(
+        &mut self,
+        dt: f64,
+        model: &impl ControlModel,
+        r: &Reference,
+        y: &Measurement,
+    ) -> f64 {
+        let x = &y.x;
+        let de_ref = self.elevator_ref.value();
+
+        // step 1 (Eq. 26–37): ḣ = Vγ
+        let e_h = x.h - r.h;
+        let s_h = self.h.surface(e_h);
+        let gamma_d = (-s_h / self.h.gains.t_pred + r.h_dot - self.h.gains.c * e_h) / x.v;
+
+        // step 2 (Eq. 38–43)
+        let gamma_d_dot = self.td[0].update(dt, gamma_d);
+        let e_g = x.gamma - gamma_d;
+        let s_g = self.gamma.surface(e_g);
+        let aff_g = model.flight_path(x, de_ref);
+        let dh_g = self.observers[0].update(
+            dt,
+            &ChannelSignals {
+                e: e_g,
+                s: s_g,
+                z: x.gamma,
+                model_rate: aff_g.eval(x.alpha),
+            },
+        );
+        let alpha_d = self
+            .gamma
+            .virtual_command(s_g, e_g, aff_g.f, aff_g.g, dh_g, gamma_d_dot);
+
+        // step 3 (Eq. 44–49)
+        let alpha_d_dot = self.td[1].update(dt, alpha_d);
+        let e_a = x.alpha - alpha_d;
+        let s_a = self.alpha.surface(e_a);
+        let aff_a = model.angle_of_attack(x, de_ref);
+        let dh_a = self.observers[1].update(
+            dt,
+            &ChannelSignals {
+                e: e_a,
+                s: s_a,
+                z: x.alpha,
+                model_rate: aff_a.eval(x.q),
+            },
+        );
+        let q_d = self
+            .alpha
+            .virtual_command(s_a, e_a, aff_a.f, aff_a.g, dh_a, alpha_d_dot);
+
+        // step 4 (Eq. 50–55)
+        let q_d_dot = self.td[2].update(dt, q_d);
+        let e_q = x.q - q_d;
+        let s_q = self.q.surface(e_q);
+        let aff_q = model.pitch(x, y.u_applied.phi);
+        let dh_q = self.observers[2].update(
+            dt,
+            &ChannelSignals {
+                e: e_q,
+                s: s_q,
+                z: x.q,
+                model_rate: aff_q.eval(y.u_applied.delta_e),
+            },
+        );
+        let delta_e = self
+            .q
+            .weighted_command(s_q, e_q, aff_q.f, aff_q.g, dh_q, q_d_dot);
+
+        self.h.advance(dt, e_h);
+        self.gamma.advance(dt, e_g);
+        self.alpha.advance(dt, e_a);
+        self.q.advance(dt, e_q);
+        self.elevator_ref.advance(dt, y.u_applied.delta_e);
+
+        let tel = |command, command_dot, error, surface, estimate| ChannelTelemetry {
+            command,
+            command_dot,
+            error,
+            surface,
+            estimate,
+        };
+        self.telemetry = [
+            tel(r.h, r.h_dot, e_h, s_h, 0.0),
+            tel(gamma_d, gamma_d_dot, e_g, s_g, dh_g),
+            tel(alpha_d, alpha_d_dot, e_a, s_a, dh_a),
+            tel(q_d, q_d_dot, e_q, s_q, dh_q),
+        ];
+        delta_e
+    }
+
+    fn reset(&mut self) {
+        for s in [&mut self.h, &mut self.gamma, &mut self.alpha, &mut self.q] {
+            s.integral = 0.0;
+        }
+        for td in &mut self.td {
+            td.clear();
+        }
+        for o in &mut self.observers {
+            o.reset();
+        }
+        self.elevator_ref = self.elevator_ref0;
+        self.telemetry = [ChannelTelemetry::default(); 4];
+    }
+}
+
+/// The decoupled SMPC: the velocity loop and the altitude chain, composed (paper Figure 1).
+pub struct SmpcController<M> {
+    model: M,
+    velocity: VelocitySmpc,
+    altitude: AltitudeSmpc,
+}
+
+impl<M: ControlModel> SmpcController<M> {
+    /// Builds the controller: `observers` are for V, γ, α, q in that order.
+    pub fn new(
+        model: M,
+        params: &SmpcParams,
+        observers: [BoxedChannelObserver; 4],
+        elevator_ref: ElevatorReference,
+    ) -> Result<Self, SmpcError> {
+        params.check()?;
+        let [ov, og, oa, oq] = observers;
+        Ok(SmpcController {
+            model,
+            velocity: VelocitySmpc::new(params.v, ov),
+            altitude: AltitudeSmpc::new(params, [og, oa, oq], elevator_ref)?,
+        })
+    }
+}
+
+impl<M: ControlModel> Controller for SmpcController<M> {
+    type Reference = Reference;
+    type Measurement = Measurement;
+    type Command = Command;
+
+    fn control(&mut self, dt: f64, r: &Reference, y: &Measurement) -> Command {
+        Command {
+            phi: self.velocity.step(dt, &self.model, r, y),
+            delta_e: self.altitude.step(dt, &self.model, r, y),
+        }
+    }
+
+    fn telemetry(&self) -> ControlTelemetry {
+        let mut t = ControlTelemetry::default();
+        *t.get_mut(Channel::V) = self.velocity.telemetry;
+        let [h, g, a, q] = self.altitude.telemetry;
+        *t.get_mut(Channel::H) = h;
+        *t.get_mut(Channel::Gamma) = g;
+        *t.get_mut(Channel::Alpha) = a;
+        *t.get_mut(Channel::Q) = q;
+        t
+    }
+
+    fn reset(&mut self) {
+        self.velocity.reset();
+        self.altitude.reset();
+    }
+}

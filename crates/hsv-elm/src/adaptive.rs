@@ -1,0 +1,344 @@
+//! The adaptive linear-in-the-weights observer core shared by the ELM (this crate) and the RBF
+//! observer (`hsv-observers`): D̂ = β̂·H(e) with β̂̇ = η (s Hᵀ − σ β̂), optionally projected onto
+//! ‖β̂‖ ≤ β_max (paper Eq. 9, 13; spec `fahv-model.md` §5). Only the feature map H differs between
+//! the two observers.
+//!
+//! # Discretisation (one call of [`AdaptiveLinearObserver::step`] at sample k)
+//! ```text
+//! H_k = H(e_k)
+//! β̂_k = (β̂_{k−1} + dt·η·s_k·H_k) / (1 + dt·η·σ)      then, if ‖β̂_k‖ > β_max, β̂_k ← β_max β̂_k/‖β̂_k‖
+//! D̂_k = β̂_k · H_k
+//! ```
+//! An Euler step of the adaptation law that uses this step's signals (known when the step runs),
+//! with the leakage term taken implicitly so that it is stable for every dt·η·σ. With σ = 0 it is
+//! the plain explicit update β̂ += dt·η·s·H. The estimate returned uses the updated weights.
+//! Steps with `dt` not finite or not positive, or with a non-finite `e` or `s`, leave the weights
+//! untouched (the estimate is still computed, so a non-finite input shows in the output).
+
+use hsv_core::{ChannelSignals, Observer};
+
+/// A feature map H: R → Rⁿ, evaluated into a caller-owned buffer (allocation-free).
+pub trait FeatureMap {
+    /// The number of features n.
+    fn dim(&self) -> usize;
+    /// Writes H(e) into `out` (`out.len() == self.dim()`).
+    fn eval(&self, e: f64, out: &mut [f64]);
+}
+
+/// The adaptation law's parameters, shared by the ELM and RBF observers (unchecked).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptationLaw {
+    /// Learning rate η [1/s²] (≥ 0, finite).
+    pub learning_rate: f64,
+    /// Initial value of every weight [unit of D] (finite).
+    pub initial_weight: f64,
+    /// σ-modification leakage σ [s] (≥ 0, finite): the weights decay at rate η·σ [1/s] when s = 0.
+    pub leakage: f64,
+    /// Radius β_max of the ball the weight vector is projected onto [unit of D] (> 0, finite), or
+    /// `None` for no projection.
+    pub weight_bound: Option<f64>,
+}
+
+/// Which field of an [`AdaptationLaw`] is invalid (each observer maps it to its own field name).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LawField {
+    /// [`AdaptationLaw::learning_rate`].
+    LearningRate,
+    /// [`AdaptationLaw::initial_weight`].
+    InitialWeight,
+    /// [`AdaptationLaw::leakage`].
+    Leakage,
+    /// [`AdaptationLaw::weight_bound`].
+    WeightBound,
+}
+
+/// An [`AdaptationLaw`] field outside its range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LawViolation {
+    /// The field.
+    pub field: LawField,
+    /// The valid range, in words.
+    pub expected: &'static str,
+    /// The value found.
+    pub found: f64,
+}
+
+impl AdaptationLaw {
+    /// Validates the law for `n` weights: η ≥ 0, σ ≥ 0, the initial weight finite, the bound > 0,
+    /// and the initial weight vector inside the bound (|initial_weight|·√n ≤ β_max).
+    pub fn check(&self, n: usize) -> Result<CheckedLaw, LawViolation> {
+        let bad = |field, expected, found| {
+            Err(LawViolation {
+                field,
+                expected,
+                found,
+            })
+        };
+        if !(self.learning_rate.is_finite() && self.learning_rate >= 0.0) {
+            return bad(
+                LawField::LearningRate,
+                "a finite value >= 0",
+                self.learning_rate,
+            );
+        }
+        if !self.initial_weight.is_finite() {
+            return bad(
+                LawField::InitialWeight,
+                "a finite value",
+                self.initial_weight,
+            );
+        }
+        if !(self.leakage.is_finite() && self.leakage >= 0.0) {
+            return bad(LawField::Leakage, "a finite value >= 0", self.leakage);
+        }
+        if let Some(b) = self.weight_bound {
+            if !(b.is_finite() && b > 0.0) {
+                return bad(LawField::WeightBound, "a finite value > 0", b);
+            }
+            if self.initial_weight.abs() * (n as f64).sqrt() > b {
+                return bad(
+                    LawField::InitialWeight,
+                    "|initial weight|·sqrt(n) within the weight bound",
+                    self.initial_weight,
+                );
+            }
+        }
+        Ok(CheckedLaw(*self))
+    }
+}
+
+/// An [`AdaptationLaw`] that passed [`AdaptationLaw::check`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CheckedLaw(AdaptationLaw);
+
+impl CheckedLaw {
+    /// The validated law.
+    pub fn get(&self) -> &AdaptationLaw {
+        &self.0
+    }
+}
+
+/// D̂ = β̂·H(e), β̂̇ = η (s Hᵀ − σ β̂), with optional projection (module docs).
+#[derive(Debug, Clone)]
+pub struct AdaptiveLinearObserver<F> {
+    features: F,
+    law: AdaptationLaw,
+    weights: Vec<f64>,
+    hidden: Vec<f64>,
+    estimate: f64,
+}
+
+impl<F: FeatureMap> AdaptiveLinearObserver<F> {
+    /// Builds the observer with every weight at the law's initial value (projected onto the bound
+    /// if the law was checked for a different feature count). Allocates its two buffers here.
+    pub fn new(features: F, law: CheckedLaw) -> Self {
+        let n = features.dim();
+        let mut obs = AdaptiveLinearObserver {
+            features,
+            law: law.0,
+            weights: vec![0.0; n],
+            hidden: vec![0.0; n],
+            estimate: 0.0,
+        };
+        obs.reset();
+        obs
+    }
+
+    /// One sample: features, weight update, estimate (module docs). Allocation-free.
+    pub fn step(&mut self, dt: f64, e: f64, s: f64) -> f64 {
+        self.features.eval(e, &mut self.hidden);
+        if dt.is_finite() && dt > 0.0 && e.is_finite() && s.is_finite() {
+            let gain = dt * self.law.learning_rate * s;
+            let shrink = 1.0 / (1.0 + dt * self.law.learning_rate * self.law.leakage);
+            for (w, h) in self.weights.iter_mut().zip(&self.hidden) {
+                *w = (*w + gain * h) * shrink;
+            }
+            if let Some(bound) = self.law.weight_bound {
+                project(&mut self.weights, bound);
+            }
+        }
+        self.estimate = dot(&self.weights, &self.hidden);
+        self.estimate
+    }
+
+    /// Returns the weights to their initial value and the hidden output to H(0).
+    pub fn reset(&mut self) {
+        self.weights.fill(self.law.initial_weight);
+        if let Some(bound) = self.law.weight_bound {
+            project(&mut self.weights, bound);
+        }
+        self.features.eval(0.0, &mut self.hidden);
+        self.estimate = dot(&self.weights, &self.hidden);
+    }
+
+    /// The output weights β̂ [unit of D].
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// The feature vector H of the last step (H(0) before the first) [-].
+    pub fn hidden_output(&self) -> &[f64] {
+        &self.hidden
+    }
+
+    /// The last estimate D̂ [unit of D].
+    pub fn estimate(&self) -> f64 {
+        self.estimate
+    }
+
+    /// The feature map.
+    pub fn features(&self) -> &F {
+        &self.features
+    }
+
+    /// The adaptation law.
+    pub fn law(&self) -> &AdaptationLaw {
+        &self.law
+    }
+}
+
+impl<F: FeatureMap> Observer for AdaptiveLinearObserver<F> {
+    type Input = ChannelSignals;
+    type Estimate = f64;
+    fn update(&mut self, dt: f64, input: &ChannelSignals) -> f64 {
+        self.step(dt, input.e, input.s)
+    }
+    fn reset(&mut self) {
+        AdaptiveLinearObserver::reset(self);
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Scales `w` onto the ball ‖w‖ ≤ bound when it lies outside.
+fn project(w: &mut [f64], bound: f64) {
+    let norm = dot(w, w).sqrt();
+    if norm > bound && norm.is_finite() {
+        let k = bound / norm;
+        w.iter_mut().for_each(|x| *x *= k);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// Two constant features, for testing the law alone.
+    struct Const;
+    impl FeatureMap for Const {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn eval(&self, _e: f64, out: &mut [f64]) {
+            out[0] = 0.5;
+            out[1] = 0.25;
+        }
+    }
+
+    fn law(eta: f64, w0: f64, sigma: f64, bound: Option<f64>) -> CheckedLaw {
+        AdaptationLaw {
+            learning_rate: eta,
+            initial_weight: w0,
+            leakage: sigma,
+            weight_bound: bound,
+        }
+        .check(2)
+        .unwrap()
+    }
+
+    #[test]
+    fn explicit_update_without_leakage() {
+        let mut o = AdaptiveLinearObserver::new(Const, law(2.0, 0.1, 0.0, None));
+        let d = o.step(0.01, 0.0, 3.0);
+        assert_relative_eq!(o.weights()[0], 0.1 + 0.01 * 2.0 * 3.0 * 0.5);
+        assert_relative_eq!(o.weights()[1], 0.1 + 0.01 * 2.0 * 3.0 * 0.25);
+        assert_relative_eq!(d, o.weights()[0] * 0.5 + o.weights()[1] * 0.25);
+    }
+
+    #[test]
+    fn implicit_leakage_is_stable_for_any_step() {
+        let mut o = AdaptiveLinearObserver::new(Const, law(10.0, 1.0, 10.0, None));
+        for _ in 0..10 {
+            o.step(1.0, 0.0, 0.0); // dt·η·σ = 100
+        }
+        assert!(o.weights().iter().all(|w| (0.0..1e-19).contains(w)));
+    }
+
+    #[test]
+    fn bad_steps_leave_the_weights() {
+        let mut o = AdaptiveLinearObserver::new(Const, law(1.0, 0.2, 0.0, None));
+        for (dt, e, s) in [
+            (0.0, 0.0, 1.0),
+            (-1.0, 0.0, 1.0),
+            (f64::NAN, 0.0, 1.0),
+            (0.1, f64::NAN, 1.0),
+            (0.1, 0.0, f64::INFINITY),
+        ] {
+            o.step(dt, e, s);
+            assert_relative_eq!(o.weights()[0], 0.2);
+        }
+    }
+
+    #[test]
+    fn law_fields_are_checked() {
+        let ok = AdaptationLaw {
+            learning_rate: 1.0,
+            initial_weight: 0.0,
+            leakage: 0.0,
+            weight_bound: None,
+        };
+        let cases = [
+            (
+                LawField::LearningRate,
+                AdaptationLaw {
+                    learning_rate: -1.0,
+                    ..ok
+                },
+            ),
+            (
+                LawField::InitialWeight,
+                AdaptationLaw {
+                    initial_weight: f64::NAN,
+                    ..ok
+                },
+            ),
+            (
+                LawField::Leakage,
+                AdaptationLaw {
+                    leakage: f64::INFINITY,
+                    ..ok
+                },
+            ),
+            (
+                LawField::WeightBound,
+                AdaptationLaw {
+                    weight_bound: Some(0.0),
+                    ..ok
+                },
+            ),
+            (
+                LawField::InitialWeight,
+                AdaptationLaw {
+                    initial_weight: 1.0,
+                    weight_bound: Some(1.0),
+                    ..ok
+                },
+            ),
+        ];
+        for (field, l) in cases {
+            assert_eq!(l.check(2).unwrap_err().field, field);
+        }
+        // η = 0 (frozen weights) is allowed; |w0|·√2 = 0.7 < 1 is inside the bound
+        AdaptationLaw {
+            learning_rate: 0.0,
+            initial_weight: 0.5,
+            weight_bound: Some(1.0),
+            ..ok
+        }
+        .check(2)
+        .unwrap();
+    }
+}

@@ -4,9 +4,17 @@
 //! TOML, wall-clock time and threads. Everything below it is pure computation.
 
 pub mod error;
+pub mod file;
+pub mod metrics;
+pub mod output;
+pub mod runner;
+pub mod settings;
 pub mod vehicle;
 
 pub use error::{LoadError, Problem};
+pub use metrics::Metrics;
+pub use runner::{RunOutput, Termination, run, run_with, trace_columns};
+pub use settings::{Settings, load_scenario, parse_scenario};
 pub use vehicle::{load_vehicle, parse_vehicle};
 
 /// The workspace root (for tests and tools that find `vehicles/` and `scenarios/`).

@@ -1,0 +1,220 @@
+//! `hsv trim` and `hsv linearize`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use hsv_aero::CoefficientScaling;
+use hsv_core::{Command as Input, Plant};
+use hsv_dynamics::{FahvPlant, eigenvalues, idx, linearize, siso_zeros, trim};
+use hsv_scenario::load_vehicle;
+use nalgebra::{Complex, DVector};
+use serde::Serialize;
+
+/// Arguments of `hsv trim`.
+#[derive(Args)]
+pub struct TrimArgs {
+    /// Vehicle file.
+    #[arg(long)]
+    vehicle: PathBuf,
+    /// Velocity [ft/s].
+    #[arg(long)]
+    velocity: f64,
+    /// Altitude [ft].
+    #[arg(long)]
+    altitude: f64,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct TrimReport {
+    vehicle: String,
+    velocity_ft_s: f64,
+    altitude_ft: f64,
+    alpha_deg: f64,
+    delta_e_deg: f64,
+    phi: f64,
+    eta: [f64; 3],
+    residual: [f64; 3],
+    max_abs_state_derivative: f64,
+    iterations: usize,
+}
+
+/// `hsv trim`.
+pub fn trim_cmd(a: TrimArgs) -> Result<ExitCode> {
+    let veh = load_vehicle(&a.vehicle)?;
+    let t = trim(&veh, &CoefficientScaling::NOMINAL, a.velocity, a.altitude)?;
+    let plant = FahvPlant::nominal(veh.clone());
+    let dx = plant.derivative(0.0, &t.state(), &t.input());
+    let rep = TrimReport {
+        vehicle: veh.name.clone(),
+        velocity_ft_s: a.velocity,
+        altitude_ft: a.altitude,
+        alpha_deg: t.alpha.to_degrees(),
+        delta_e_deg: t.delta_e.to_degrees(),
+        phi: t.phi,
+        eta: t.eta,
+        residual: t.residual,
+        max_abs_state_derivative: dx.iter().fold(0.0, |m: f64, v| m.max(v.abs())),
+        iterations: t.iterations,
+    };
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rep)?);
+    } else {
+        println!("trim of {} at V = {} ft/s, h = {} ft", rep.vehicle, a.velocity, a.altitude);
+        println!("  alpha   = {:.6} deg", rep.alpha_deg);
+        println!("  delta_e = {:.6} deg", rep.delta_e_deg);
+        println!("  phi     = {:.6}", rep.phi);
+        println!("  eta     = [{:.6}, {:.6}, {:.6}]", rep.eta[0], rep.eta[1], rep.eta[2]);
+        println!(
+            "  residual (dV/dt, dgamma/dt, dq/dt) = ({:.2e}, {:.2e}, {:.2e}); max |dx/dt| = {:.2e}; {} Newton iterations",
+            rep.residual[0], rep.residual[1], rep.residual[2], rep.max_abs_state_derivative, rep.iterations
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Arguments of `hsv linearize`.
+#[derive(Args)]
+pub struct LinearizeArgs {
+    /// Vehicle file.
+    #[arg(long)]
+    vehicle: PathBuf,
+    /// Velocity [ft/s] (trim point, or the V of --state when omitted there).
+    #[arg(long)]
+    velocity: f64,
+    /// Altitude [ft].
+    #[arg(long)]
+    altitude: f64,
+    /// Linearize at the level trim (default when --state is not given).
+    #[arg(long)]
+    at_trim: bool,
+    /// Full state, 11 comma-separated values in the order v,gamma,h,alpha,q,eta1,eta1_dot,eta2,eta2_dot,eta3,eta3_dot [ft, ft/s, rad, rad/s].
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    state: Option<Vec<f64>>,
+    /// Input phi,delta_e [-, rad].
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    input: Option<Vec<f64>>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct Cplx {
+    re: f64,
+    im: f64,
+}
+
+impl From<&Complex<f64>> for Cplx {
+    fn from(c: &Complex<f64>) -> Self {
+        Cplx { re: c.re, im: c.im }
+    }
+}
+
+#[derive(Serialize)]
+struct LinearReport {
+    vehicle: String,
+    state_order: Vec<&'static str>,
+    input_order: [&'static str; 2],
+    state: Vec<f64>,
+    input: [f64; 2],
+    a: Vec<Vec<f64>>,
+    b: Vec<Vec<f64>>,
+    eigenvalues: Vec<Cplx>,
+    zeros_delta_e_to_h: Vec<Cplx>,
+    relative_degree_delta_e_to_h: Option<usize>,
+    zeros_phi_to_v: Vec<Cplx>,
+    relative_degree_phi_to_v: Option<usize>,
+}
+
+fn fmt_c(c: &Complex<f64>) -> String {
+    if c.im.abs() < 1e-12 {
+        format!("{:.6}", c.re)
+    } else {
+        format!("{:.6} {} {:.6}i", c.re, if c.im < 0.0 { "-" } else { "+" }, c.im.abs())
+    }
+}
+
+/// `hsv linearize`.
+pub fn linearize_cmd(a: LinearizeArgs) -> Result<ExitCode> {
+    let veh = load_vehicle(&a.vehicle)?;
+    let (x, u) = match (&a.state, &a.input) {
+        (Some(s), Some(i)) if !a.at_trim => {
+            if s.len() != 11 {
+                bail!("--state needs 11 values (state order {:?}), found {}", idx::NAMES, s.len());
+            }
+            if i.len() != 2 {
+                bail!("--input needs 2 values (phi, delta_e [rad]), found {}", i.len());
+            }
+            if s.iter().chain(i).any(|v| !v.is_finite()) {
+                bail!("--state and --input values must be finite");
+            }
+            let mut x = [0.0; 11];
+            x.copy_from_slice(s);
+            (x, Input { phi: i[0], delta_e: i[1] })
+        }
+        (None, None) => {
+            let t = trim(&veh, &CoefficientScaling::NOMINAL, a.velocity, a.altitude)
+                .context("trimming for --at-trim")?;
+            (t.state(), t.input())
+        }
+        _ => bail!("give both --state and --input, or neither (then the trim point is used)"),
+    };
+    let plant = FahvPlant::nominal(veh.clone());
+    let lin = linearize(&plant, 0.0, &x, &u);
+    let ev = eigenvalues(&lin.a);
+    let unit = |i: usize| DVector::from_fn(11, |k, _| if k == i { 1.0 } else { 0.0 });
+    let zh = siso_zeros(&lin.a, &lin.b.column(1).into_owned(), &unit(idx::H));
+    let zv = siso_zeros(&lin.a, &lin.b.column(0).into_owned(), &unit(idx::V));
+    let rows = |m: &nalgebra::DMatrix<f64>| -> Vec<Vec<f64>> {
+        (0..m.nrows()).map(|i| m.row(i).iter().copied().collect()).collect()
+    };
+    let rep = LinearReport {
+        vehicle: veh.name.clone(),
+        state_order: idx::NAMES.to_vec(),
+        input_order: ["phi", "delta_e"],
+        state: x.to_vec(),
+        input: [u.phi, u.delta_e],
+        a: rows(&lin.a),
+        b: rows(&lin.b),
+        eigenvalues: ev.iter().map(Cplx::from).collect(),
+        zeros_delta_e_to_h: zh.as_ref().map(|z| z.1.iter().map(Cplx::from).collect()).unwrap_or_default(),
+        relative_degree_delta_e_to_h: zh.as_ref().map(|z| z.0),
+        zeros_phi_to_v: zv.as_ref().map(|z| z.1.iter().map(Cplx::from).collect()).unwrap_or_default(),
+        relative_degree_phi_to_v: zv.as_ref().map(|z| z.0),
+    };
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rep)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!("linearization of {} (state order: {})", rep.vehicle, idx::NAMES.join(", "));
+    println!("input order: phi, delta_e [rad]; units ft, ft/s, rad, rad/s");
+    println!("A =");
+    for r in &rep.a {
+        println!("  {}", r.iter().map(|v| format!("{v:>11.4e}")).collect::<Vec<_>>().join(" "));
+    }
+    println!("B =");
+    for r in &rep.b {
+        println!("  {}", r.iter().map(|v| format!("{v:>11.4e}")).collect::<Vec<_>>().join(" "));
+    }
+    println!("eigenvalues:");
+    for e in &ev {
+        println!("  {}", fmt_c(e));
+    }
+    for (name, z) in [("delta_e -> h", &zh), ("phi -> V", &zv)] {
+        match z {
+            Some((r, zs)) => {
+                println!("zeros of {name} (relative degree {r}):");
+                for e in zs {
+                    println!("  {}", fmt_c(e));
+                }
+            }
+            None => println!("{name}: output does not depend on input"),
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

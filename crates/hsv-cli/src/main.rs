@@ -1,0 +1,47 @@
+//! `hsv`: the command line of the workbench.
+//!
+//! - `hsv sim SCENARIO.toml [--out DIR] [--set key=value]…` — run a scenario, write `trace.csv` and
+//!   `summary.json`, print a summary.
+//! - `hsv trim --vehicle FILE --velocity V --altitude H [--json]` — level-cruise trim (spec §3).
+//! - `hsv linearize --vehicle FILE --velocity V --altitude H [--at-trim | --state … --input …] [--json]`
+//!   — A, B, eigenvalues and the SISO zeros δe→h, φ→V.
+
+mod linear;
+mod sim;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "hsv", version, about = "Hypersonic vehicle flight-control workbench")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario file.
+    Sim(sim::SimArgs),
+    /// Trim the vehicle in level cruise.
+    Trim(linear::TrimArgs),
+    /// Linearize the vehicle: A, B, eigenvalues, SISO zeros.
+    Linearize(linear::LinearizeArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Sim(a) => sim::run(a),
+        Command::Trim(a) => linear::trim_cmd(a),
+        Command::Linearize(a) => linear::linearize_cmd(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,186 @@
+//! Run outputs: `trace.csv` (one row per recorded sample, columns of [`crate::trace_columns`]) and
+//! `summary.json` (the [`Summary`] below; field names documented in `docs/outputs.md`).
+//!
+//! Every file is written to a temporary name in the same folder and renamed into place, so an
+//! interrupted or failed run never leaves a half-written output.
+
+use std::fs;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use hsv_dynamics::idx;
+use serde::Serialize;
+
+use crate::metrics::Metrics;
+use crate::runner::{RunOutput, TRACE_WIDTH, trace_columns};
+use crate::settings::Settings;
+
+/// The end state of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct FinalState {
+    /// Time [s].
+    pub t_s: f64,
+    /// V [ft/s].
+    pub velocity_ft_s: f64,
+    /// h [ft].
+    pub altitude_ft: f64,
+    /// γ [deg].
+    pub gamma_deg: f64,
+    /// α [deg].
+    pub alpha_deg: f64,
+    /// q [deg/s].
+    pub q_deg_s: f64,
+    /// φ applied [-].
+    pub phi: f64,
+    /// δe applied [deg].
+    pub delta_e_deg: f64,
+}
+
+/// The termination record.
+#[derive(Debug, Clone, Serialize)]
+pub struct TerminationRecord {
+    /// `completed`, `non-finite` or `envelope`.
+    pub kind: String,
+    /// Time [s].
+    pub t_s: f64,
+    /// Human-readable reason.
+    pub reason: String,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Format version of this file.
+    pub format_version: u32,
+    /// Scenario name.
+    pub scenario: String,
+    /// Scenario file.
+    pub scenario_file: Option<String>,
+    /// Vehicle name.
+    pub vehicle: String,
+    /// Controller label (e.g. `smpc`).
+    pub controller: String,
+    /// Observer kind per channel v, gamma, alpha, q.
+    pub observers: [String; 4],
+    /// Seed.
+    pub seed: u64,
+    /// Plant step [s].
+    pub dt_s: f64,
+    /// Control period [s].
+    pub control_period_s: f64,
+    /// Duration asked for [s].
+    pub t_final_s: f64,
+    /// How the run ended.
+    pub termination: TerminationRecord,
+    /// The metrics.
+    pub metrics: Metrics,
+    /// The last state.
+    pub final_state: FinalState,
+    /// Plant steps taken.
+    pub steps: usize,
+    /// Wall-clock time of the simulation loop [s].
+    pub wall_time_s: f64,
+}
+
+impl Summary {
+    /// The summary of a run.
+    pub fn new(s: &Settings, out: &RunOutput) -> Self {
+        let x = &out.final_state;
+        let t_end = out.termination.time(s.t_final);
+        Summary {
+            format_version: 1,
+            scenario: s.name.clone(),
+            scenario_file: s.path.as_ref().map(|p| p.display().to_string()),
+            vehicle: s.vehicle.name.clone(),
+            controller: crate::settings::controller_label(&s.controller).into(),
+            observers: s.observers.clone().map(|o| o.label().to_string()),
+            seed: s.seed,
+            dt_s: s.dt,
+            control_period_s: s.dt * s.control_every as f64,
+            t_final_s: s.t_final,
+            termination: TerminationRecord {
+                kind: out.termination.kind().into(),
+                t_s: t_end,
+                reason: out.termination.reason(),
+            },
+            metrics: out.metrics.clone(),
+            final_state: FinalState {
+                t_s: t_end,
+                velocity_ft_s: x[idx::V],
+                altitude_ft: x[idx::H],
+                gamma_deg: x[idx::GAMMA].to_degrees(),
+                alpha_deg: x[idx::ALPHA].to_degrees(),
+                q_deg_s: x[idx::Q].to_degrees(),
+                phi: out.final_input.phi,
+                delta_e_deg: out.final_input.delta_e.to_degrees(),
+            },
+            steps: out.steps,
+            wall_time_s: out.wall_time_s,
+        }
+    }
+}
+
+/// Writes `path` atomically: `write` fills a temporary file beside it, which is then renamed.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<fs::File>) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        path.file_name().map(|s| s.to_string_lossy()).unwrap_or_default(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let file = fs::File::create(&tmp)?;
+        let mut w = BufWriter::with_capacity(1 << 20, file);
+        write(&mut w)?;
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Writes the trace as CSV.
+pub fn write_trace(path: &Path, out: &RunOutput) -> std::io::Result<()> {
+    write_atomic(path, |w| {
+        writeln!(w, "{}", trace_columns().join(","))?;
+        for row in out.trace.chunks_exact(TRACE_WIDTH) {
+            for (i, v) in row.iter().enumerate() {
+                if i > 0 {
+                    w.write_all(b",")?;
+                }
+                write!(w, "{v:e}")?;
+            }
+            w.write_all(b"\n")?;
+        }
+        Ok(())
+    })
+}
+
+/// Writes `summary.json`.
+pub fn write_summary(path: &Path, summary: &Summary) -> std::io::Result<()> {
+    write_atomic(path, |w| {
+        serde_json::to_writer_pretty(&mut *w, summary).map_err(std::io::Error::other)?;
+        w.write_all(b"\n")
+    })
+}
+
+/// Writes both outputs into `dir` (created if needed); the summary last, so that its presence means
+/// the run's outputs are complete. Returns the two paths.
+pub fn write_outputs(
+    dir: &Path,
+    s: &Settings,
+    out: &RunOutput,
+) -> std::io::Result<(PathBuf, PathBuf)> {
+    fs::create_dir_all(dir)?;
+    let trace = dir.join("trace.csv");
+    let summary = dir.join("summary.json");
+    write_trace(&trace, out)?;
+    write_summary(&summary, &Summary::new(s, out))?;
+    Ok((trace, summary))
+}

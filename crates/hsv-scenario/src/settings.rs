@@ -1,0 +1,647 @@
+//! Validated settings: a scenario file checked key by key and across keys, every problem reported
+//! together, each naming its key (and line, where the file is known).
+
+use std::path::{Path, PathBuf};
+
+use hsv_aero::{CoefficientScaling, Vehicle};
+use hsv_dynamics::{
+    DisturbanceShape, DisturbanceTerm, DisturbedChannel, NominalModel, Perturbations,
+    ScalingWindow, Trim, trim,
+};
+use hsv_smpc::{ChannelGains, SmpcParams};
+use hsv_td::{DifferentiatorParams, TdParams};
+
+use crate::error::{LoadError, Problem, locate_key, toml_problem};
+use crate::file::{self, ScenarioFile};
+use crate::vehicle::load_vehicle;
+
+/// The reference filter of spec §6.1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceSettings {
+    /// V_c [ft/s].
+    pub v_command: f64,
+    /// h_c [ft].
+    pub h_command: f64,
+    /// ω [rad/s].
+    pub omega: f64,
+    /// ζ [-].
+    pub zeta: f64,
+}
+
+/// Input limits (radians inside).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// φ range [-].
+    pub phi: (f64, f64),
+    /// δe range [rad].
+    pub delta_e: (f64, f64),
+}
+
+/// Envelope bounds (radians inside).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Envelope {
+    /// V range [ft/s].
+    pub v: (f64, f64),
+    /// h range [ft].
+    pub h: (f64, f64),
+    /// |α| bound [rad].
+    pub alpha_abs: f64,
+    /// |γ| bound [rad].
+    pub gamma_abs: f64,
+    /// |q| bound [rad/s].
+    pub q_abs: f64,
+}
+
+/// Observer choice for one channel.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ObserverChoice {
+    /// No observer (D̂ = 0).
+    None,
+}
+
+impl ObserverChoice {
+    /// The kind as spelled in scenario files.
+    pub fn label(&self) -> &'static str {
+        match self {
+            ObserverChoice::None => "none",
+        }
+    }
+}
+
+/// The controller's kind as spelled in scenario files.
+pub fn controller_label(c: &ControllerChoice) -> &'static str {
+    match c {
+        ControllerChoice::Smpc { .. } => "smpc",
+        ControllerChoice::OpenLoop { .. } => "open-loop",
+    }
+}
+
+/// Which controller runs.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ControllerChoice {
+    /// The paper's SMPC, with the elevator reference of f_γ.
+    Smpc {
+        /// Gains.
+        params: SmpcParams,
+        /// `None`: fixed at the trim elevator; `Some(τ)`: low-pass with time constant τ [s].
+        elevator_low_pass_tau: Option<f64>,
+    },
+    /// Trim input plus elevator pulses (t_start [s], t_end [s], amplitude [rad]).
+    OpenLoop {
+        /// Pulses.
+        elevator_steps: Vec<(f64, f64, f64)>,
+    },
+}
+
+/// A fully validated scenario.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Scenario name.
+    pub name: String,
+    /// The scenario file, if loaded from one.
+    pub path: Option<PathBuf>,
+    /// Vehicle file path.
+    pub vehicle_path: PathBuf,
+    /// Vehicle (nominal data; the truth plant applies `perturbations`).
+    pub vehicle: Vehicle,
+    /// Seed of the run's one random source.
+    pub seed: u64,
+    /// Duration [s].
+    pub t_final: f64,
+    /// Plant step [s].
+    pub dt: f64,
+    /// Plant steps per control period.
+    pub control_every: usize,
+    /// Plant steps per recorded trace row.
+    pub record_every: usize,
+    /// Initial trim.
+    pub trim: Trim,
+    /// Offsets added to the trim state [V ft/s, h ft, α rad, γ rad].
+    pub offsets: [f64; 4],
+    /// Reference filter.
+    pub reference: ReferenceSettings,
+    /// Input limits.
+    pub limits: Limits,
+    /// Envelope.
+    pub envelope: Envelope,
+    /// Controller.
+    pub controller: ControllerChoice,
+    /// Observers for V, γ, α, q.
+    pub observers: [ObserverChoice; 4],
+    /// Truth-plant perturbations.
+    pub perturbations: Perturbations,
+}
+
+impl Settings {
+    /// The interval in which the truth plant is perturbed: from the first window's start to the last
+    /// window's end, capped at t-final [s]. `None` for a nominal scenario.
+    pub fn perturbed_window(&self) -> Option<(f64, f64)> {
+        let p = &self.perturbations;
+        let starts = p.scaling.iter().map(|w| w.t_start).chain(p.disturbances.iter().map(|d| d.t_start));
+        let ends = p.scaling.iter().map(|w| w.t_end).chain(p.disturbances.iter().map(|d| d.t_end));
+        let t0 = starts.fold(f64::INFINITY, f64::min);
+        let t1 = ends.fold(f64::NEG_INFINITY, f64::max).min(self.t_final);
+        (t0.is_finite() && t1 > t0).then_some((t0, t1))
+    }
+}
+
+struct Checker<'a> {
+    text: Option<&'a str>,
+    problems: Vec<Problem>,
+}
+
+impl Checker<'_> {
+    fn push(&mut self, key: &str, message: String) {
+        let location = self.text.and_then(|t| locate_key(t, key));
+        self.problems.push(Problem {
+            key: key.to_string(),
+            location,
+            message,
+        });
+    }
+    fn finite(&mut self, key: &str, v: f64) -> bool {
+        if v.is_finite() {
+            true
+        } else {
+            self.push(key, format!("expected a finite number, found {v}"));
+            false
+        }
+    }
+    fn positive(&mut self, key: &str, v: f64) -> bool {
+        if v.is_finite() && v > 0.0 {
+            true
+        } else {
+            self.push(key, format!("expected a finite number > 0, found {v}"));
+            false
+        }
+    }
+    fn range(&mut self, key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> bool {
+        if v.is_finite() && v >= lo && v <= hi {
+            true
+        } else {
+            self.push(key, format!("expected {lo} to {hi} {unit}, found {v}"));
+            false
+        }
+    }
+    /// `k` plant steps of `dt` make `period`, k ≥ 1 whole.
+    fn multiple(&mut self, key: &str, period: f64, dt: f64) -> usize {
+        if !(period.is_finite() && period > 0.0 && dt > 0.0) {
+            self.push(key, format!("expected a finite number > 0, found {period}"));
+            return 1;
+        }
+        let k = (period / dt).round();
+        if k < 1.0 || ((k * dt - period) / period).abs() > 1e-9 {
+            self.push(
+                key,
+                format!("expected a whole multiple of run.dt-s = {dt}, found {period}"),
+            );
+            return 1;
+        }
+        k as usize
+    }
+}
+
+/// Loads a scenario file with `--set` overrides and validates it.
+pub fn load_scenario(path: &Path, overrides: &[String]) -> Result<Settings, LoadError> {
+    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_scenario(&text, path, overrides)
+}
+
+/// Parses and validates scenario text; `path` locates the vehicle file and names the file in errors.
+pub fn parse_scenario(text: &str, path: &Path, overrides: &[String]) -> Result<Settings, LoadError> {
+    let invalid = |problems| LoadError::Invalid {
+        path: path.to_path_buf(),
+        problems,
+    };
+    let file: ScenarioFile = if overrides.is_empty() {
+        toml::from_str(text).map_err(|e| invalid(vec![toml_problem(text, &e)]))?
+    } else {
+        let mut doc: toml::Table =
+            toml::from_str(text).map_err(|e| invalid(vec![toml_problem(text, &e)]))?;
+        file::apply_overrides(&mut doc, overrides).map_err(|m| {
+            invalid(vec![Problem {
+                key: String::new(),
+                location: None,
+                message: m,
+            }])
+        })?;
+        ScenarioFile::deserialize(doc).map_err(|e| {
+            invalid(vec![Problem {
+                key: String::new(),
+                location: None,
+                message: format!("{} (after --set overrides)", e.message().trim()),
+            }])
+        })?
+    };
+    let base = path.parent().unwrap_or(Path::new("."));
+    let vehicle_path = base.join(&file.vehicle);
+    let vehicle = load_vehicle(&vehicle_path).map_err(|e| match e {
+        LoadError::Io { source, .. } => invalid(vec![Problem {
+            key: "vehicle".into(),
+            location: locate_key(text, "vehicle"),
+            message: format!("cannot read {}: {source}", vehicle_path.display()),
+        }]),
+        other => other,
+    })?;
+    let name = file.name.clone().unwrap_or_else(|| {
+        path.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "scenario".into())
+    });
+    validate(file, Some(text), path, name, vehicle_path, vehicle)
+}
+
+use serde::Deserialize;
+
+fn validate(
+    f: ScenarioFile,
+    text: Option<&str>,
+    path: &Path,
+    name: String,
+    vehicle_path: PathBuf,
+    vehicle: Vehicle,
+) -> Result<Settings, LoadError> {
+    let mut c = Checker {
+        text,
+        problems: Vec::new(),
+    };
+    // [run]
+    let r = &f.run;
+    c.positive("run.t-final-s", r.t_final_s);
+    let dt_ok = c.positive("run.dt-s", r.dt_s);
+    if dt_ok && r.dt_s > 0.05 {
+        c.push(
+            "run.dt-s",
+            format!("expected at most 0.05 s (RK4 on the 109 rad/s elastic mode), found {}", r.dt_s),
+        );
+    }
+    let dt = if dt_ok { r.dt_s } else { 1e-3 };
+    let control_every = c.multiple("run.control-period-s", r.control_period_s.unwrap_or(dt), dt);
+    let record_every = c.multiple("run.record-period-s", r.record_period_s, dt);
+    if r.t_final_s.is_finite() && r.t_final_s / dt > 1e9 {
+        c.push("run.t-final-s", format!("expected at most 1e9 steps of dt, found {}", r.t_final_s / dt));
+    }
+    // [initial]
+    let i = &f.initial;
+    c.range("initial.velocity-ft-s", i.velocity_ft_s, 1000.0, 20000.0, "ft/s");
+    c.range("initial.altitude-ft", i.altitude_ft, 0.0, 200000.0, "ft");
+    c.finite("initial.velocity-offset-ft-s", i.velocity_offset_ft_s);
+    c.finite("initial.altitude-offset-ft", i.altitude_offset_ft);
+    c.range("initial.alpha-offset-deg", i.alpha_offset_deg, -10.0, 10.0, "deg");
+    c.range("initial.gamma-offset-deg", i.gamma_offset_deg, -10.0, 10.0, "deg");
+    // [reference]
+    let rf = &f.reference;
+    c.range("reference.velocity-command-ft-s", rf.velocity_command_ft_s, 1000.0, 20000.0, "ft/s");
+    c.range("reference.altitude-command-ft", rf.altitude_command_ft, 0.0, 200000.0, "ft");
+    c.positive("reference.omega-rad-s", rf.omega_rad_s);
+    c.positive("reference.zeta", rf.zeta);
+    // [limits]
+    let l = &f.limits;
+    c.finite("limits.phi-min", l.phi_min);
+    c.finite("limits.phi-max", l.phi_max);
+    c.range("limits.delta-e-min-deg", l.delta_e_min_deg, -90.0, 90.0, "deg");
+    c.range("limits.delta-e-max-deg", l.delta_e_max_deg, -90.0, 90.0, "deg");
+    if l.phi_min >= l.phi_max {
+        c.push("limits.phi-max", format!("expected phi-max > phi-min = {}, found {}", l.phi_min, l.phi_max));
+    }
+    if l.delta_e_min_deg >= l.delta_e_max_deg {
+        c.push(
+            "limits.delta-e-max-deg",
+            format!("expected delta-e-max-deg > delta-e-min-deg = {}, found {}", l.delta_e_min_deg, l.delta_e_max_deg),
+        );
+    }
+    // [envelope]
+    let e = &f.envelope;
+    for (k, v) in [
+        ("envelope.velocity-min-ft-s", e.velocity_min_ft_s),
+        ("envelope.velocity-max-ft-s", e.velocity_max_ft_s),
+        ("envelope.altitude-min-ft", e.altitude_min_ft),
+        ("envelope.altitude-max-ft", e.altitude_max_ft),
+    ] {
+        c.finite(k, v);
+    }
+    if e.velocity_min_ft_s >= e.velocity_max_ft_s {
+        c.push("envelope.velocity-max-ft-s", "expected velocity-max-ft-s > velocity-min-ft-s".into());
+    }
+    if e.altitude_min_ft >= e.altitude_max_ft {
+        c.push("envelope.altitude-max-ft", "expected altitude-max-ft > altitude-min-ft".into());
+    }
+    c.range("envelope.alpha-max-abs-deg", e.alpha_max_abs_deg, 0.0, 90.0, "deg");
+    c.range("envelope.gamma-max-abs-deg", e.gamma_max_abs_deg, 0.0, 90.0, "deg");
+    c.positive("envelope.q-max-abs-deg-s", e.q_max_abs_deg_s);
+
+    // trim at the initial condition (needed for the stability check and the initial state)
+    let trim_result = if i.velocity_ft_s.is_finite() && i.altitude_ft.is_finite() {
+        match trim(&vehicle, &CoefficientScaling::NOMINAL, i.velocity_ft_s, i.altitude_ft) {
+            Ok(t) => Some(t),
+            Err(err) => {
+                c.push("initial", format!("{err}"));
+                None
+            }
+        }
+    } else {
+        None
+    };
+    if let Some(t) = &trim_result {
+        let inside = |v: f64, (lo, hi): (f64, f64)| v >= lo && v <= hi;
+        if !inside(t.phi, (l.phi_min, l.phi_max))
+            || !inside(t.delta_e.to_degrees(), (l.delta_e_min_deg, l.delta_e_max_deg))
+        {
+            c.push(
+                "initial",
+                format!(
+                    "the initial trim (phi = {:.4}, delta-e = {:.3} deg) lies outside the input limits",
+                    t.phi,
+                    t.delta_e.to_degrees()
+                ),
+            );
+        }
+    }
+
+    // [controller]
+    let controller = controller_choice(&f.controller, &mut c, &vehicle, trim_result.as_ref());
+    // [observer]
+    let observers = [
+        observer_choice("observer.v.kind", &f.observer.v, &mut c),
+        observer_choice("observer.gamma.kind", &f.observer.gamma, &mut c),
+        observer_choice("observer.alpha.kind", &f.observer.alpha, &mut c),
+        observer_choice("observer.q.kind", &f.observer.q, &mut c),
+    ];
+    // [[uncertainty]], [[disturbance]]
+    let mut perturbations = Perturbations::default();
+    for (n, u) in f.uncertainty.iter().enumerate() {
+        let key = |k: &str| format!("uncertainty[{n}].{k}");
+        window(&mut c, &key("t-start-s"), &key("t-end-s"), u.t_start_s, u.t_end_s, r.t_final_s);
+        for (k, v) in [("lift", u.lift), ("drag", u.drag), ("thrust", u.thrust), ("moment", u.moment)] {
+            c.range(&key(k), v, 0.0, 10.0, "(factor)");
+        }
+        perturbations.scaling.push(ScalingWindow {
+            t_start: u.t_start_s,
+            t_end: u.t_end_s,
+            scale: CoefficientScaling {
+                lift: u.lift,
+                drag: u.drag,
+                thrust: u.thrust,
+                moment: u.moment,
+            },
+        });
+    }
+    for (n, d) in f.disturbance.iter().enumerate() {
+        let key = |k: &str| format!("disturbance[{n}].{k}");
+        window(&mut c, &key("t-start-s"), &key("t-end-s"), d.t_start_s, d.t_end_s, r.t_final_s);
+        let channel = match d.channel.as_str() {
+            "v" => Some(DisturbedChannel::V),
+            "gamma" => Some(DisturbedChannel::Gamma),
+            "q" => Some(DisturbedChannel::Q),
+            other => {
+                c.push(&key("channel"), format!("expected one of v, gamma, q, found `{other}`"));
+                None
+            }
+        };
+        c.finite(&key("scale"), d.scale);
+        c.finite(&key("amplitude"), d.amplitude);
+        c.finite(&key("omega-rad-s"), d.omega_rad_s);
+        c.finite(&key("phase-rad"), d.phase_rad);
+        c.finite(&key("slope"), d.slope);
+        let shape = match d.shape.as_str() {
+            "constant" => Some(DisturbanceShape::Constant { value: d.scale * d.amplitude }),
+            "sine" => Some(DisturbanceShape::Sine {
+                amplitude: d.scale * d.amplitude,
+                omega: d.omega_rad_s,
+                phase: d.phase_rad,
+            }),
+            "ramp" => Some(DisturbanceShape::Ramp { slope: d.scale * d.slope }),
+            other => {
+                c.push(&key("shape"), format!("expected one of constant, sine, ramp, found `{other}`"));
+                None
+            }
+        };
+        if let (Some(channel), Some(shape)) = (channel, shape) {
+            perturbations.disturbances.push(DisturbanceTerm {
+                channel,
+                t_start: d.t_start_s,
+                t_end: d.t_end_s,
+                shape,
+            });
+        }
+    }
+
+    if !c.problems.is_empty() {
+        return Err(LoadError::Invalid {
+            path: path.to_path_buf(),
+            problems: c.problems,
+        });
+    }
+    let trim = trim_result.expect("trim present when no problem was found");
+    Ok(Settings {
+        name,
+        path: Some(path.to_path_buf()),
+        vehicle_path,
+        vehicle,
+        seed: f.seed,
+        t_final: r.t_final_s,
+        dt,
+        control_every,
+        record_every,
+        trim,
+        offsets: [
+            i.velocity_offset_ft_s,
+            i.altitude_offset_ft,
+            i.alpha_offset_deg.to_radians(),
+            i.gamma_offset_deg.to_radians(),
+        ],
+        reference: ReferenceSettings {
+            v_command: rf.velocity_command_ft_s,
+            h_command: rf.altitude_command_ft,
+            omega: rf.omega_rad_s,
+            zeta: rf.zeta,
+        },
+        limits: Limits {
+            phi: (l.phi_min, l.phi_max),
+            delta_e: (l.delta_e_min_deg.to_radians(), l.delta_e_max_deg.to_radians()),
+        },
+        envelope: Envelope {
+            v: (e.velocity_min_ft_s, e.velocity_max_ft_s),
+            h: (e.altitude_min_ft, e.altitude_max_ft),
+            alpha_abs: e.alpha_max_abs_deg.to_radians(),
+            gamma_abs: e.gamma_max_abs_deg.to_radians(),
+            q_abs: e.q_max_abs_deg_s.to_radians(),
+        },
+        controller: controller.expect("controller present when no problem was found"),
+        observers,
+        perturbations,
+    })
+}
+
+fn window(c: &mut Checker, k0: &str, k1: &str, t0: f64, t1: f64, t_final: f64) {
+    if !(t0.is_finite() && t0 >= 0.0) {
+        c.push(k0, format!("expected a finite time >= 0 s, found {t0}"));
+        return;
+    }
+    if t0.is_finite() && t_final.is_finite() && t0 >= t_final {
+        c.push(k0, format!("expected a start inside the run (before run.t-final-s = {t_final}), found {t0}"));
+    }
+    if t1.is_nan() || t1 <= t0 {
+        c.push(k1, format!("expected an end after the start {t0} s, found {t1}"));
+    }
+}
+
+fn observer_choice(key: &str, o: &file::ObserverFile, c: &mut Checker) -> ObserverChoice {
+    match o.kind.as_str() {
+        "none" => ObserverChoice::None,
+        other => {
+            c.push(key, format!("expected one of none, found `{other}`"));
+            ObserverChoice::None
+        }
+    }
+}
+
+fn td_params(key: &str, t: &file::TdFile, c: &mut Checker) -> DifferentiatorParams {
+    match t.kind.as_str() {
+        "arctan" => {
+            for (k, v) in [("r", t.r), ("a1", t.a1), ("b1", t.b1), ("a2", t.a2), ("b2", t.b2)] {
+                c.positive(&format!("{key}.{k}"), v);
+            }
+            DifferentiatorParams::Arctan(TdParams {
+                r: t.r,
+                a1: t.a1,
+                b1: t.b1,
+                a2: t.a2,
+                b2: t.b2,
+            })
+        }
+        "first-order" => {
+            c.positive(&format!("{key}.tau-s"), t.tau_s);
+            DifferentiatorParams::FirstOrder { tau: t.tau_s }
+        }
+        other => {
+            c.push(&format!("{key}.kind"), format!("expected one of arctan, first-order, found `{other}`"));
+            DifferentiatorParams::default()
+        }
+    }
+}
+
+fn controller_choice(
+    f: &file::ControllerFile,
+    c: &mut Checker,
+    vehicle: &Vehicle,
+    trim: Option<&Trim>,
+) -> Option<ControllerChoice> {
+    match f.kind.as_str() {
+        "smpc" => {
+            let Some(s) = &f.smpc else {
+                c.push("controller.smpc", "controller.kind = \"smpc\" needs a [controller.smpc] table".into());
+                return None;
+            };
+            let model = NominalModel::new(vehicle.clone());
+            let x0 = trim.map(|t| hsv_dynamics::rigid(&t.state()));
+            let gains = |name: &str, g: &file::GainsFile, weighted: bool, c: &mut Checker| {
+                let key = |k: &str| format!("controller.smpc.{name}.{k}");
+                c.range(&key("c"), g.c, 1e-6, 1e3, "1/s");
+                c.range(&key("t-s"), g.t_s, 1e-4, 1e3, "s");
+                let r = match (g.r, g.lambda, weighted) {
+                    (Some(_), Some(_), _) => {
+                        c.push(&key("lambda"), "give either r or lambda, not both".into());
+                        0.0
+                    }
+                    (_, Some(_), false) | (Some(_), _, false) => {
+                        c.push(&key("r"), format!("channel {name} has no control weight (only v and q do)"));
+                        0.0
+                    }
+                    (Some(r), None, true) => {
+                        if !(r.is_finite() && r >= 0.0) {
+                            c.push(&key("r"), format!("expected a finite number >= 0, found {r}"));
+                        }
+                        r
+                    }
+                    (None, Some(l), true) => {
+                        if !(l.is_finite() && l >= 0.0) {
+                            c.push(&key("lambda"), format!("expected a finite number >= 0, found {l}"));
+                        }
+                        // R = λ T² g² at the initial condition (paper §4.3)
+                        match (&x0, trim) {
+                            (Some(x0), Some(t)) => {
+                                let gg = if name == "v" {
+                                    hsv_core::ControlModel::velocity(&model, x0, t.delta_e).g
+                                } else {
+                                    hsv_core::ControlModel::pitch(&model, x0, t.phi).g
+                                };
+                                l * g.t_s * g.t_s * gg * gg
+                            }
+                            _ => 0.0,
+                        }
+                    }
+                    (None, None, _) => 0.0,
+                };
+                ChannelGains { c: g.c, t_pred: g.t_s, r }
+            };
+            let params = SmpcParams {
+                v: gains("v", &s.v, true, c),
+                h: gains("h", &s.h, false, c),
+                gamma: gains("gamma", &s.gamma, false, c),
+                alpha: gains("alpha", &s.alpha, false, c),
+                q: gains("q", &s.q, true, c),
+                td: [
+                    td_params("controller.smpc.td.gamma", &s.td.gamma, c),
+                    td_params("controller.smpc.td.alpha", &s.td.alpha, c),
+                    td_params("controller.smpc.td.q", &s.td.q, c),
+                ],
+            };
+            if let (Some(x0), Some(t)) = (&x0, trim) {
+                if let Err(e) = params.check_stability(&model, x0, t.phi, t.delta_e) {
+                    let key = if matches!(e, hsv_smpc::SmpcError::Stability { channel: "v", .. }) {
+                        "controller.smpc.v.r"
+                    } else {
+                        "controller.smpc.q.r"
+                    };
+                    c.push(key, e.to_string());
+                }
+            }
+            let tau = match f.elevator_reference.as_str() {
+                "trim" => None,
+                "low-pass" => {
+                    c.positive("controller.elevator-reference-tau-s", f.elevator_reference_tau_s);
+                    Some(f.elevator_reference_tau_s)
+                }
+                other => {
+                    c.push(
+                        "controller.elevator-reference",
+                        format!("expected one of trim, low-pass, found `{other}`"),
+                    );
+                    None
+                }
+            };
+            Some(ControllerChoice::Smpc {
+                params,
+                elevator_low_pass_tau: tau,
+            })
+        }
+        "open-loop" => {
+            let steps = f
+                .open_loop
+                .as_ref()
+                .map(|o| {
+                    o.elevator_step
+                        .iter()
+                        .enumerate()
+                        .map(|(n, s)| {
+                            let k = |x: &str| format!("controller.open-loop.elevator-step[{n}].{x}");
+                            c.finite(&k("t-start-s"), s.t_start_s);
+                            c.finite(&k("t-end-s"), s.t_end_s);
+                            c.range(&k("amplitude-deg"), s.amplitude_deg, -20.0, 20.0, "deg");
+                            (s.t_start_s, s.t_end_s, s.amplitude_deg.to_radians())
+                        })
+                        .collect()
+                })
+                .unwrap_or_default();
+            Some(ControllerChoice::OpenLoop { elevator_steps: steps })
+        }
+        other => {
+            c.push("controller.kind", format!("expected one of smpc, open-loop, found `{other}`"));
+            None
+        }
+    }
+}

@@ -32,7 +32,7 @@ pub struct AdaptationLaw {
     pub learning_rate: f64,
     /// Initial value of every weight [unit of D] (finite).
     pub initial_weight: f64,
-    /// σ-modification leakage σ [s] (≥ 0, finite): the weights decay at rate η·σ [1/s] when s = 0.
+    /// σ-modification leakage σ \[s\] (≥ 0, finite): the weights decay at rate η·σ [1/s] when s = 0.
     pub leakage: f64,
     /// Radius β_max of the ball the weight vector is projected onto [unit of D] (> 0, finite), or
     /// `None` for no projection.

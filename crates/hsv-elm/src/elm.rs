@@ -13,7 +13,7 @@ const MAX_HIDDEN: usize = 1 << 16;
 const LAW_NAMES: [&str; 4] = ["learning_rate", "beta0", "leakage", "beta_bound"];
 
 /// The critical-damping learning rate η_crit = 1/(n T²) [1/s²] for `hidden` = n neurons and the
-/// channel's prediction horizon `t_pred` = T [s] (crate docs: η‖H‖² = 1/(4T²) with ‖H‖² ≈ n/4).
+/// channel's prediction horizon `t_pred` = T \[s\] (crate docs: η‖H‖² = 1/(4T²) with ‖H‖² ≈ n/4).
 /// Returns NaN when n = 0 or T is not finite and > 0 (then [`ElmParams::check`] rejects it).
 pub fn critical_learning_rate(hidden: usize, t_pred: f64) -> f64 {
     if hidden == 0 || !(t_pred.is_finite() && t_pred > 0.0) {
@@ -38,7 +38,7 @@ pub struct ElmParams {
     pub bias_range: f64,
     /// Initial value of every output weight β̂_i [unit of D] (default 0).
     pub beta0: f64,
-    /// σ-modification leakage σ [s] (default 0 = the paper's law; ≥ 0): β̂̇ = η(sHᵀ − σβ̂), so the
+    /// σ-modification leakage σ \[s\] (default 0 = the paper's law; ≥ 0): β̂̇ = η(sHᵀ − σβ̂), so the
     /// weights decay at η·σ [1/s] when s = 0.
     pub leakage: f64,
     /// Projection radius for ‖β̂‖ [unit of D] (default `None` = no projection; > 0).
@@ -59,7 +59,7 @@ impl ElmParams {
         ElmParams::for_channel(channel, nominal_prediction_horizon(channel))
     }
 
-    /// The per-channel defaults with η = η_crit for the controller's own horizon `t_pred` [s].
+    /// The per-channel defaults with η = η_crit for the controller's own horizon `t_pred` \[s\].
     pub fn for_channel(channel: Channel, t_pred: f64) -> ElmParams {
         let hidden = 20;
         ElmParams {
@@ -248,7 +248,7 @@ impl ElmObserver {
         self.core.features().biases()
     }
 
-    /// One step with error `e` and surface `s` over `dt` [s]; returns D̂ (see [`crate::adaptive`]).
+    /// One step with error `e` and surface `s` over `dt` \[s\]; returns D̂ (see [`crate::adaptive`]).
     pub fn step(&mut self, dt: f64, e: f64, s: f64) -> f64 {
         self.core.step(dt, e, s)
     }

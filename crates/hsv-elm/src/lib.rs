@@ -83,7 +83,7 @@ pub fn channel_error_scale(channel: Channel) -> f64 {
     }
 }
 
-/// The prediction horizon T_z [s] the per-channel observer defaults are computed for: V 1 s,
+/// The prediction horizon T_z \[s\] the per-channel observer defaults are computed for: V 1 s,
 /// h 2 s, γ 2 s, α 0.5 s, q 0.1 s. Spec §7: stable sets keep the h and γ loops at or below
 /// 0.5–1 rad/s (T of a few seconds) with a fast q loop (T_q ≈ 0.1 s); α lies between. When a
 /// controller uses other horizons, build the observer parameters with them

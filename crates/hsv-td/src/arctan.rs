@@ -146,7 +146,7 @@ impl ArctanTd {
         &self.p
     }
 
-    /// Number of RK4 sub-steps an update over `dt` [s] uses (module docs).
+    /// Number of RK4 sub-steps an update over `dt` \[s\] uses (module docs).
     pub fn substeps(&self, dt: f64) -> usize {
         let n = (self.rho * dt / SUBSTEP_STIFFNESS).ceil();
         if n.is_nan() || n < 1.0 {

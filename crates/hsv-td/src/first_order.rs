@@ -14,7 +14,7 @@
 
 use crate::{Differentiator, TdError, positive};
 
-/// Default filter time constant τ [s]: pole at 1/τ = 20 rad/s, the default TD's bandwidth.
+/// Default filter time constant τ \[s\]: pole at 1/τ = 20 rad/s, the default TD's bandwidth.
 pub const DEFAULT_TAU: f64 = 0.05;
 
 /// The first-order filter differentiator τẋ = v − x (module docs).
@@ -27,7 +27,7 @@ pub struct FirstOrderDiff {
 }
 
 impl FirstOrderDiff {
-    /// A new, unset filter with time constant `tau` [s] (finite, > 0).
+    /// A new, unset filter with time constant `tau` \[s\] (finite, > 0).
     pub fn new(tau: f64) -> Result<Self, TdError> {
         Ok(FirstOrderDiff {
             tau: positive("tau", tau)?,
@@ -37,7 +37,7 @@ impl FirstOrderDiff {
         })
     }
 
-    /// The time constant τ [s].
+    /// The time constant τ \[s\].
     pub fn tau(&self) -> f64 {
         self.tau
     }

@@ -59,7 +59,7 @@ pub(crate) fn positive(field: &'static str, value: f64) -> Result<f64, TdError> 
 
 /// A differentiator: tracks a sampled signal v and estimates its derivative v̇.
 pub trait Differentiator {
-    /// Advances over `dt` [s] to the new sample `v` and returns the derivative estimate
+    /// Advances over `dt` \[s\] to the new sample `v` and returns the derivative estimate
     /// [unit of v per s].
     fn update(&mut self, dt: f64, v: f64) -> f64;
     /// The tracked value (x1 for the TD) [unit of v].
@@ -79,7 +79,7 @@ pub enum DifferentiatorParams {
     Arctan(TdParams),
     /// The first-order filter τẋ = v − x.
     FirstOrder {
-        /// Filter time constant τ [s] (must be > 0; [`DEFAULT_TAU`] = 0.05 matches the default TD's
+        /// Filter time constant τ \[s\] (must be > 0; [`DEFAULT_TAU`] = 0.05 matches the default TD's
         /// bandwidth r = 20 rad/s).
         tau: f64,
     },

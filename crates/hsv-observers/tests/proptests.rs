@@ -1,0 +1,78 @@
+//! Property tests of the baseline observers (64 cases by default; PROPTEST_CASES overrides).
+
+use hsv_core::{Channel, ChannelSignals, Observer};
+use hsv_observers::{Eso, EsoParams, ObserverKind, ObserverParams, RbfObserver, RbfParams};
+use proptest::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+fn rbf_params() -> impl Strategy<Value = RbfParams> {
+    (
+        1usize..40,
+        1e-3..10.0_f64,
+        1e-3..10.0_f64,
+        0.0..100.0_f64,
+        -1.0..1.0_f64,
+        0.0..10.0_f64,
+    )
+        .prop_map(
+            |(centres, e_range, width, learning_rate, w0, leakage)| RbfParams {
+                centres,
+                e_range,
+                width,
+                learning_rate,
+                w0,
+                leakage,
+                w_bound: None,
+            },
+        )
+}
+
+fn signals() -> impl Strategy<Value = Vec<ChannelSignals>> {
+    proptest::collection::vec(
+        (-1e3..1e3_f64, -1e3..1e3_f64, -1e4..1e4_f64, -1e3..1e3_f64).prop_map(
+            |(e, s, z, model_rate)| ChannelSignals {
+                e,
+                s,
+                z,
+                model_rate,
+            },
+        ),
+        1..50,
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Bounded e, s over 2000 steps of up to 0.1 s: RBF estimates and weights stay finite.
+    #[test]
+    fn rbf_estimates_stay_finite(p in rbf_params(), sig in signals(), dt in 1e-4..0.1_f64) {
+        let mut o = RbfObserver::try_new(&p).unwrap();
+        for k in 0..2000 {
+            let d = o.update(dt, &sig[k % sig.len()]);
+            prop_assert!(d.is_finite(), "step {k}: {d}");
+        }
+        prop_assert!(o.weights().iter().all(|w| w.is_finite()));
+    }
+
+    /// Bounded (even jumping) measurements and model rates, any bandwidth and step: finite.
+    #[test]
+    fn eso_estimates_stay_finite(w in 1e-2..1e3_f64, sig in signals(), dt in 1e-4..0.1_f64) {
+        let mut o = Eso::new(&EsoParams { bandwidth: w }).unwrap();
+        for k in 0..2000 {
+            let d = o.update(dt, &sig[k % sig.len()]);
+            prop_assert!(d.is_finite(), "step {k}: {d}");
+        }
+    }
+
+    /// Every kind's per-channel defaults, built through the selection enum.
+    #[test]
+    fn selected_observers_stay_finite(sig in signals(), seed in any::<u64>(), kind in 0usize..4, channel in 0usize..5) {
+        let params = ObserverParams::per_channel_defaults(ObserverKind::ALL[kind], Channel::ALL[channel]);
+        let mut o = params.build(&mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
+        for k in 0..500 {
+            prop_assert!(o.update(1e-3, &sig[k % sig.len()]).is_finite());
+        }
+    }
+}

@@ -1,2 +1,99 @@
-//! `cargo xtask`: placeholder, filled in below.
-fn main() {}
+//! `cargo xtask`: project automation (the rust-analyzer pattern: plain Rust, no extra tools).
+//!
+//! - `cargo xtask sim [SCENARIO.toml] [hsv sim options…]` — optimised build, run the scenario
+//!   (default `scenarios/case1-nominal.toml`), write outputs and the paper's figures.
+//! - `cargo xtask test` — the test suite (what CI runs): `cargo test --workspace`.
+//! - `cargo xtask proptest [CASES]` — the property tests with many cases (default 100 000 for the
+//!   parsers, 10 000 elsewhere via PROPTEST_CASES).
+//! - `cargo xtask ci` — formatting check, clippy with warnings denied, the tests.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+use anyhow::{Context, Result, bail};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace root")
+        .to_path_buf()
+}
+
+fn cargo() -> Command {
+    let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    c.current_dir(root());
+    c
+}
+
+fn status(mut c: Command) -> Result<()> {
+    let shown = format!("{c:?}");
+    let st = c.status().with_context(|| format!("running {shown}"))?;
+    if !st.success() {
+        bail!("{shown} failed ({st})");
+    }
+    Ok(())
+}
+
+const DEFAULT_SCENARIO: &str = "scenarios/case1-nominal.toml";
+
+fn sim(args: &[String]) -> Result<()> {
+    let mut rest: Vec<String> = args.to_vec();
+    if rest.first().is_none_or(|a| a.starts_with('-')) {
+        rest.insert(0, DEFAULT_SCENARIO.into());
+    }
+    let mut c = cargo();
+    c.args(["run", "--quiet", "--release", "-p", "hsv-cli", "--bin", "hsv", "--", "sim", "--plots"]);
+    c.args(&rest);
+    status(c)
+}
+
+fn test(extra: &[String]) -> Result<()> {
+    let mut c = cargo();
+    c.args(["test", "--workspace"]).args(extra);
+    status(c)
+}
+
+fn proptest(args: &[String]) -> Result<()> {
+    let cases = args.first().map(String::as_str).unwrap_or("10000");
+    let mut c = cargo();
+    c.env("PROPTEST_CASES", cases)
+        .args(["test", "--workspace", "--release", "--", "prop"]);
+    status(c)
+}
+
+fn ci() -> Result<()> {
+    let mut fmt = cargo();
+    fmt.args(["fmt", "--all", "--", "--check"]);
+    status(fmt)?;
+    let mut clippy = cargo();
+    clippy.args(["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]);
+    status(clippy)?;
+    test(&[])
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (cmd, rest) = match args.split_first() {
+        Some((c, r)) => (c.as_str(), r),
+        None => ("help", &[][..]),
+    };
+    let result = match cmd {
+        "sim" => sim(rest),
+        "test" => test(rest),
+        "proptest" => proptest(rest),
+        "ci" => ci(),
+        _ => {
+            eprintln!(
+                "usage: cargo xtask <sim [SCENARIO] [--set k=v]… | test | proptest [CASES] | ci>"
+            );
+            return ExitCode::from(if cmd == "help" { 0 } else { 2 });
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -7,6 +7,7 @@
 //!   — A, B, eigenvalues and the SISO zeros δe→h, φ→V.
 
 mod linear;
+mod plots;
 mod sim;
 
 use std::process::ExitCode;

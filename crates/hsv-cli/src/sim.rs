@@ -19,6 +19,9 @@ pub struct SimArgs {
     /// Override a scenario key, e.g. --set run.t-final-s=60 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
+    /// Also render the paper's figures of this run (SVG and PNG) into OUT/figures.
+    #[arg(long)]
+    pub plots: bool,
 }
 
 /// `hsv sim`.
@@ -30,6 +33,12 @@ pub fn run_sim(a: &SimArgs) -> Result<(Summary, PathBuf)> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("results").join(&settings.name));
     write_outputs(&dir, &settings, &out).with_context(|| format!("writing outputs to {}", dir.display()))?;
+    if a.plots {
+        let table = crate::plots::trace_table(&out)?;
+        let files = crate::plots::run_figures(&settings.name, &table, &dir)
+            .with_context(|| format!("rendering figures into {}", dir.display()))?;
+        println!("figures    {} files in {}/figures", files.len(), dir.display());
+    }
     Ok((Summary::new(&settings, &out), dir))
 }
 

@@ -232,6 +232,9 @@ pub struct SmpcFile {
     /// Differentiators of γ_d, α_d, q_d.
     #[serde(default)]
     pub td: TdSetFile,
+    /// Preset the integrals so the laws start on the trim input (default false: the paper's zero).
+    #[serde(default)]
+    pub bumpless_start: bool,
 }
 
 /// One channel's gains.
@@ -331,18 +334,56 @@ pub struct ObserversFile {
     pub q: ObserverFile,
 }
 
-/// One observer: `kind = "none" | "elm" | "rbf" | "eso"` and its parameters.
+/// One observer: `kind = "none" | "elm" | "rbf" | "eso"` and its parameters. Omitted parameters
+/// take the per-channel defaults of `hsv-elm` / `hsv-observers`, computed for the channel's
+/// prediction horizon T_z (see `docs/scenarios.md`).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
 pub struct ObserverFile {
     /// `none` (default), `elm`, `rbf`, `eso`.
     pub kind: String,
+    /// ELM: hidden nodes n.
+    pub hidden: Option<usize>,
+    /// ELM, RBF: learning rate η.
+    pub learning_rate: Option<f64>,
+    /// ELM: error scale e_ref [unit of e].
+    pub input_scale: Option<f64>,
+    /// ELM: input-weight range w.
+    pub weight_range: Option<f64>,
+    /// ELM: bias range b_max.
+    pub bias_range: Option<f64>,
+    /// ELM: initial output weights.
+    pub beta0: Option<f64>,
+    /// ELM, RBF: σ-modification leakage [s].
+    pub leakage: Option<f64>,
+    /// ELM: projection radius of ‖β̂‖.
+    pub beta_bound: Option<f64>,
+    /// RBF: number of centres.
+    pub centres: Option<usize>,
+    /// RBF: centres span [−e_range, e_range] [unit of e].
+    pub e_range: Option<f64>,
+    /// RBF: Gaussian width [unit of e].
+    pub width: Option<f64>,
+    /// ESO: bandwidth ω_o [rad/s].
+    pub bandwidth_rad_s: Option<f64>,
 }
 
 impl Default for ObserverFile {
     fn default() -> Self {
         ObserverFile {
             kind: "none".into(),
+            hidden: None,
+            learning_rate: None,
+            input_scale: None,
+            weight_range: None,
+            bias_range: None,
+            beta0: None,
+            leakage: None,
+            beta_bound: None,
+            centres: None,
+            e_range: None,
+            width: None,
+            bandwidth_rad_s: None,
         }
     }
 }

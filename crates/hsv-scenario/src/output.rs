@@ -93,7 +93,7 @@ impl Summary {
             scenario_file: s.path.as_ref().map(|p| p.display().to_string()),
             vehicle: s.vehicle.name.clone(),
             controller: crate::settings::controller_label(&s.controller).into(),
-            observers: s.observers.clone().map(|o| o.label().to_string()),
+            observers: s.observers.map(|o| o.kind().name().to_string()),
             seed: s.seed,
             dt_s: s.dt,
             control_period_s: s.dt * s.control_every as f64,

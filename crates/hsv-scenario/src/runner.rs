@@ -11,13 +11,15 @@ use std::time::Instant;
 
 use hsv_core::{
     BoxedChannelObserver, BoxedFahvController, Channel, Command, ControlTelemetry, Controller,
-    Integrator, Measurement, NoObserver, Reference, Rk4, StateVector,
+    Integrator, Measurement, Reference, Rk4, StateVector,
 };
 use hsv_dynamics::{FahvPlant, FahvState, NominalModel, idx, lumped_disturbances, rigid};
 use hsv_smpc::{ElevatorReference, SmpcController, SmpcError};
 
 use crate::metrics::{Metrics, MetricsAccumulator};
-use crate::settings::{ControllerChoice, ObserverChoice, Settings};
+use crate::settings::{ControllerChoice, Settings};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 
 /// The reference filter ω²/(s² + 2ζωs + ω²) for V and h (spec §6.1), integrated exactly by RK4
 /// with the plant's step.
@@ -217,25 +219,33 @@ impl Controller for OpenLoop {
     }
 }
 
-fn build_observer(choice: &ObserverChoice) -> BoxedChannelObserver {
-    match choice {
-        ObserverChoice::None => Box::new(NoObserver),
-    }
+/// Why a controller could not be built from validated settings.
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    /// SMPC parameters.
+    #[error(transparent)]
+    Smpc(#[from] SmpcError),
+    /// Observer parameters.
+    #[error(transparent)]
+    Observer(#[from] hsv_observers::ObserverError),
+}
+
+/// The observers of V, γ, α, q, drawing their random weights in that order from one generator
+/// seeded with the scenario's seed (design invariant: one random source).
+pub fn build_observers(s: &Settings) -> Result<[BoxedChannelObserver; 4], BuildError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
+    let [a, b, c, d] = &s.observers;
+    Ok([a.build(&mut rng)?, b.build(&mut rng)?, c.build(&mut rng)?, d.build(&mut rng)?])
 }
 
 /// Builds the controller a scenario names.
-pub fn build_controller(s: &Settings) -> Result<BoxedFahvController, SmpcError> {
+pub fn build_controller(s: &Settings) -> Result<BoxedFahvController, BuildError> {
     Ok(match &s.controller {
         ControllerChoice::Smpc {
             params,
             elevator_low_pass_tau,
         } => {
-            let observers = [
-                build_observer(&s.observers[0]),
-                build_observer(&s.observers[1]),
-                build_observer(&s.observers[2]),
-                build_observer(&s.observers[3]),
-            ];
+            let observers = build_observers(s)?;
             let eref = match elevator_low_pass_tau {
                 None => ElevatorReference::Fixed(s.trim.delta_e),
                 Some(tau) => ElevatorReference::LowPass {
@@ -297,7 +307,7 @@ fn envelope_violation(s: &Settings, t: f64, x: &FahvState) -> Option<Termination
 }
 
 /// Runs a scenario with the controller it names.
-pub fn run(s: &Settings) -> Result<RunOutput, SmpcError> {
+pub fn run(s: &Settings) -> Result<RunOutput, BuildError> {
     let mut controller = build_controller(s)?;
     Ok(run_with(s, controller.as_mut()))
 }

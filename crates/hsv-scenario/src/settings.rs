@@ -9,6 +9,8 @@ use hsv_dynamics::{
     ScalingWindow, Trim, trim,
 };
 use hsv_smpc::{ChannelGains, SmpcParams};
+use hsv_core::Channel;
+use hsv_observers::{ObserverKind, ObserverParams};
 use hsv_td::{DifferentiatorParams, TdParams};
 
 use crate::error::{LoadError, Problem, locate_key, toml_problem};
@@ -50,22 +52,6 @@ pub struct Envelope {
     pub gamma_abs: f64,
     /// |q| bound [rad/s].
     pub q_abs: f64,
-}
-
-/// Observer choice for one channel.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ObserverChoice {
-    /// No observer (D̂ = 0).
-    None,
-}
-
-impl ObserverChoice {
-    /// The kind as spelled in scenario files.
-    pub fn label(&self) -> &'static str {
-        match self {
-            ObserverChoice::None => "none",
-        }
-    }
 }
 
 /// The controller's kind as spelled in scenario files.
@@ -127,7 +113,7 @@ pub struct Settings {
     /// Controller.
     pub controller: ControllerChoice,
     /// Observers for V, γ, α, q.
-    pub observers: [ObserverChoice; 4],
+    pub observers: [ObserverParams; 4],
     /// Truth-plant perturbations.
     pub perturbations: Perturbations,
 }
@@ -364,11 +350,15 @@ fn validate(
     // [controller]
     let controller = controller_choice(&f.controller, &mut c, &vehicle, trim_result.as_ref());
     // [observer]
+    let t_pred = |ch: Channel| match &controller {
+        Some(ControllerChoice::Smpc { params, .. }) => params.gains(ch).t_pred,
+        _ => hsv_elm::nominal_prediction_horizon(ch),
+    };
     let observers = [
-        observer_choice("observer.v.kind", &f.observer.v, &mut c),
-        observer_choice("observer.gamma.kind", &f.observer.gamma, &mut c),
-        observer_choice("observer.alpha.kind", &f.observer.alpha, &mut c),
-        observer_choice("observer.q.kind", &f.observer.q, &mut c),
+        observer_params("v", Channel::V, &f.observer.v, t_pred(Channel::V), &mut c),
+        observer_params("gamma", Channel::Gamma, &f.observer.gamma, t_pred(Channel::Gamma), &mut c),
+        observer_params("alpha", Channel::Alpha, &f.observer.alpha, t_pred(Channel::Alpha), &mut c),
+        observer_params("q", Channel::Q, &f.observer.q, t_pred(Channel::Q), &mut c),
     ];
     // [[uncertainty]], [[disturbance]]
     let mut perturbations = Perturbations::default();
@@ -489,14 +479,71 @@ fn window(c: &mut Checker, k0: &str, k1: &str, t0: f64, t1: f64, t_final: f64) {
     }
 }
 
-fn observer_choice(key: &str, o: &file::ObserverFile, c: &mut Checker) -> ObserverChoice {
-    match o.kind.as_str() {
-        "none" => ObserverChoice::None,
-        other => {
-            c.push(key, format!("expected one of none, found `{other}`"));
-            ObserverChoice::None
+fn observer_params(
+    name: &str,
+    channel: Channel,
+    o: &file::ObserverFile,
+    t_pred: f64,
+    c: &mut Checker,
+) -> ObserverParams {
+    let key = |k: &str| format!("observer.{name}.{k}");
+    let Some(kind) = ObserverKind::from_name(&o.kind) else {
+        c.push(&key("kind"), format!("expected one of none, elm, rbf, eso, found `{}`", o.kind));
+        return ObserverParams::None;
+    };
+    // keys that belong to another kind are an error, not silently ignored
+    let given: [(&str, bool, &[ObserverKind]); 12] = [
+        ("hidden", o.hidden.is_some(), &[ObserverKind::Elm]),
+        ("learning-rate", o.learning_rate.is_some(), &[ObserverKind::Elm, ObserverKind::Rbf]),
+        ("input-scale", o.input_scale.is_some(), &[ObserverKind::Elm]),
+        ("weight-range", o.weight_range.is_some(), &[ObserverKind::Elm]),
+        ("bias-range", o.bias_range.is_some(), &[ObserverKind::Elm]),
+        ("beta0", o.beta0.is_some(), &[ObserverKind::Elm]),
+        ("leakage", o.leakage.is_some(), &[ObserverKind::Elm, ObserverKind::Rbf]),
+        ("beta-bound", o.beta_bound.is_some(), &[ObserverKind::Elm]),
+        ("centres", o.centres.is_some(), &[ObserverKind::Rbf]),
+        ("e-range", o.e_range.is_some(), &[ObserverKind::Rbf]),
+        ("width", o.width.is_some(), &[ObserverKind::Rbf]),
+        ("bandwidth-rad-s", o.bandwidth_rad_s.is_some(), &[ObserverKind::Eso]),
+    ];
+    for (k, present, kinds) in given {
+        if present && !kinds.contains(&kind) {
+            c.push(&key(k), format!("not a parameter of observer kind `{}`", kind.name()));
         }
     }
+    let p = match kind {
+        ObserverKind::None => ObserverParams::None,
+        ObserverKind::Elm => {
+            let mut p = hsv_elm::ElmParams::for_channel(channel, t_pred);
+            p.hidden = o.hidden.unwrap_or(p.hidden);
+            p.learning_rate = o.learning_rate.unwrap_or(p.learning_rate);
+            p.input_scale = o.input_scale.unwrap_or(p.input_scale);
+            p.weight_range = o.weight_range.unwrap_or(p.weight_range);
+            p.bias_range = o.bias_range.unwrap_or(p.bias_range);
+            p.beta0 = o.beta0.unwrap_or(p.beta0);
+            p.leakage = o.leakage.unwrap_or(p.leakage);
+            p.beta_bound = o.beta_bound.or(p.beta_bound);
+            ObserverParams::Elm(p)
+        }
+        ObserverKind::Rbf => {
+            let mut p = hsv_observers::RbfParams::for_channel(channel, t_pred);
+            p.centres = o.centres.unwrap_or(p.centres);
+            p.e_range = o.e_range.unwrap_or(p.e_range);
+            p.width = o.width.unwrap_or(p.width);
+            p.learning_rate = o.learning_rate.unwrap_or(p.learning_rate);
+            p.leakage = o.leakage.unwrap_or(p.leakage);
+            ObserverParams::Rbf(p)
+        }
+        ObserverKind::Eso => {
+            let mut p = hsv_observers::EsoParams::for_channel(channel, t_pred);
+            p.bandwidth = o.bandwidth_rad_s.unwrap_or(p.bandwidth);
+            ObserverParams::Eso(p)
+        }
+    };
+    if let Err(e) = p.check() {
+        c.push(&format!("observer.{name}"), e.to_string());
+    }
+    p
 }
 
 fn td_params(key: &str, t: &file::TdFile, c: &mut Checker) -> DifferentiatorParams {
@@ -589,6 +636,7 @@ fn controller_choice(
                     td_params("controller.smpc.td.alpha", &s.td.alpha, c),
                     td_params("controller.smpc.td.q", &s.td.q, c),
                 ],
+                bumpless_start: s.bumpless_start,
             };
             if let (Some(x0), Some(t)) = (&x0, trim) {
                 if let Err(e) = params.check_stability(&model, x0, t.phi, t.delta_e) {

@@ -61,6 +61,19 @@ impl PiSurface {
     fn advance(&mut self, dt: f64, e: f64) {
         self.integral += e * dt;
     }
+    /// Sets the integral so that the surface takes the value `s` at error `e`.
+    fn preset(&mut self, s: f64, e: f64) {
+        self.integral = (s - e) / self.gains.c;
+    }
+    /// The surface at which [`Self::virtual_command`] returns `u` (inverse of the law).
+    fn surface_for_virtual(&self, u: f64, e: f64, f: f64, g: f64, zd_dot: f64) -> f64 {
+        self.gains.t_pred * (-g * u - f + zd_dot - self.gains.c * e)
+    }
+    /// The surface at which [`Self::weighted_command`] returns `u` (inverse of the law).
+    fn surface_for_weighted(&self, u: f64, e: f64, f: f64, g: f64, zd_dot: f64) -> f64 {
+        let t = self.gains.t_pred;
+        -u * (t * t * g * g + self.gains.r) / (t * g) - t * (f - zd_dot + self.gains.c * e)
+    }
     /// The virtual-command law of steps 1–3 (Eq. 37, 42, 48): u_d = g⁻¹(−s/T − f − D̂ + ż_d − c e).
     fn virtual_command(&self, s: f64, e: f64, f: f64, g: f64, d_hat: f64, zd_dot: f64) -> f64 {
         (-s / self.gains.t_pred - f - d_hat + zd_dot - self.gains.c * e) / g
@@ -76,15 +89,19 @@ impl PiSurface {
 /// The velocity SMPC with PI sliding surface (paper §3.2, Eq. 14–25).
 pub struct VelocitySmpc {
     surface: PiSurface,
+    bumpless: bool,
+    started: bool,
     observer: BoxedChannelObserver,
     telemetry: ChannelTelemetry,
 }
 
 impl VelocitySmpc {
     /// A velocity loop with its gains and observer.
-    pub fn new(gains: ChannelGains, observer: BoxedChannelObserver) -> Self {
+    pub fn new(gains: ChannelGains, observer: BoxedChannelObserver, bumpless: bool) -> Self {
         VelocitySmpc {
             surface: PiSurface::new(gains),
+            bumpless,
+            started: false,
             observer,
             telemetry: ChannelTelemetry::default(),
         }
@@ -99,8 +116,15 @@ impl VelocitySmpc {
         y: &Measurement,
     ) -> f64 {
         let e = y.x.v - r.v;
-        let s = self.surface.surface(e);
         let aff = model.velocity(&y.x, y.u_applied.delta_e);
+        if self.bumpless && !self.started {
+            let s0 = self
+                .surface
+                .surface_for_weighted(y.u_applied.phi, e, aff.f, aff.g, r.v_dot);
+            self.surface.preset(s0, e);
+        }
+        self.started = true;
+        let s = self.surface.surface(e);
         let d_hat = self.observer.update(
             dt,
             &ChannelSignals {
@@ -126,6 +150,7 @@ impl VelocitySmpc {
 
     fn reset(&mut self) {
         self.surface.integral = 0.0;
+        self.started = false;
         self.observer.reset();
         self.telemetry = ChannelTelemetry::default();
     }
@@ -144,6 +169,8 @@ pub struct AltitudeSmpc {
     observers: [BoxedChannelObserver; 3],
     elevator_ref: ElevatorReference,
     elevator_ref0: ElevatorReference,
+    bumpless: bool,
+    started: bool,
     telemetry: [ChannelTelemetry; 4],
 }
 
@@ -168,6 +195,8 @@ impl AltitudeSmpc {
             observers,
             elevator_ref,
             elevator_ref0: elevator_ref,
+            bumpless: params.bumpless_start,
+            started: false,
             telemetry: [ChannelTelemetry::default(); 4],
         })
     }
@@ -182,6 +211,9 @@ impl AltitudeSmpc {
     ) -> f64 {
         let x = &y.x;
         let de_ref = self.elevator_ref.value();
+        let first = !self.started;
+        self.started = true;
+        let bumpless = self.bumpless && first;
 
         // step 1 (Eq. 26–37): ḣ = Vγ
         let e_h = x.h - r.h;
@@ -191,8 +223,15 @@ impl AltitudeSmpc {
         // step 2 (Eq. 38–43)
         let gamma_d_dot = self.td[0].update(dt, gamma_d);
         let e_g = x.gamma - gamma_d;
-        let s_g = self.gamma.surface(e_g);
         let aff_g = model.flight_path(x, de_ref);
+        if bumpless {
+            // the chain starts on the measured state: α_d(0) = α(0), q_d(0) = q(0), δe(0) = applied
+            let s0 = self
+                .gamma
+                .surface_for_virtual(x.alpha, e_g, aff_g.f, aff_g.g, gamma_d_dot);
+            self.gamma.preset(s0, e_g);
+        }
+        let s_g = self.gamma.surface(e_g);
         let dh_g = self.observers[0].update(
             dt,
             &ChannelSignals {
@@ -209,8 +248,14 @@ impl AltitudeSmpc {
         // step 3 (Eq. 44–49)
         let alpha_d_dot = self.td[1].update(dt, alpha_d);
         let e_a = x.alpha - alpha_d;
-        let s_a = self.alpha.surface(e_a);
         let aff_a = model.angle_of_attack(x, de_ref);
+        if bumpless {
+            let s0 = self
+                .alpha
+                .surface_for_virtual(x.q, e_a, aff_a.f, aff_a.g, alpha_d_dot);
+            self.alpha.preset(s0, e_a);
+        }
+        let s_a = self.alpha.surface(e_a);
         let dh_a = self.observers[1].update(
             dt,
             &ChannelSignals {
@@ -227,8 +272,14 @@ impl AltitudeSmpc {
         // step 4 (Eq. 50–55)
         let q_d_dot = self.td[2].update(dt, q_d);
         let e_q = x.q - q_d;
-        let s_q = self.q.surface(e_q);
         let aff_q = model.pitch(x, y.u_applied.phi);
+        if bumpless {
+            let s0 = self
+                .q
+                .surface_for_weighted(y.u_applied.delta_e, e_q, aff_q.f, aff_q.g, q_d_dot);
+            self.q.preset(s0, e_q);
+        }
+        let s_q = self.q.surface(e_q);
         let dh_q = self.observers[2].update(
             dt,
             &ChannelSignals {
@@ -268,6 +319,7 @@ impl AltitudeSmpc {
         for s in [&mut self.h, &mut self.gamma, &mut self.alpha, &mut self.q] {
             s.integral = 0.0;
         }
+        self.started = false;
         for td in &mut self.td {
             td.clear();
         }
@@ -298,7 +350,7 @@ impl<M: ControlModel> SmpcController<M> {
         let [ov, og, oa, oq] = observers;
         Ok(SmpcController {
             model,
-            velocity: VelocitySmpc::new(params.v, ov),
+            velocity: VelocitySmpc::new(params.v, ov, params.bumpless_start),
             altitude: AltitudeSmpc::new(params, [og, oa, oq], elevator_ref)?,
         })
     }

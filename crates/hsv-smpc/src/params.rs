@@ -69,6 +69,11 @@ pub struct SmpcParams {
     pub q: ChannelGains,
     /// Differentiators for γ_d, α_d, q_d.
     pub td: [DifferentiatorParams; 3],
+    /// Bumpless start (beyond the paper, default off): at the first step the integrals of s_V, s_γ,
+    /// s_α, s_q are preset so that the laws reproduce the measured α, q and the applied φ, δe —
+    /// the controller takes over a trimmed flight without a jump. Off: integrals start at zero
+    /// (the paper), and the model mismatch at t = 0 produces an initial transient.
+    pub bumpless_start: bool,
 }
 
 impl SmpcParams {

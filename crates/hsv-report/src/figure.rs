@@ -1,0 +1,100 @@
+//! The figure model: a [`Figure`] is a grid of [`Panel`]s, each holding labelled [`Series`].
+//!
+//! It carries no style: colours, line widths, fonts and sizes are the renderer's
+//! ([`crate::render()`]), so every figure of a report looks alike.
+
+/// One line on a panel: `y` against `x`, both in the units the panel's axis labels state.
+///
+/// Non-finite points (NaN, ±∞) are skipped, and the line breaks there.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Series {
+    /// The legend entry (shown when the panel has more than one series).
+    pub label: String,
+    /// Abscissae (usually time \[s\]); same length as `y`.
+    pub x: Vec<f64>,
+    /// Ordinates; same length as `x`.
+    pub y: Vec<f64>,
+}
+
+impl Series {
+    /// A series from its label and coordinates.
+    pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self {
+            label: label.into(),
+            x,
+            y,
+        }
+    }
+}
+
+/// One plot of a figure: a title, two axis labels and its series.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Panel {
+    /// The panel's title, drawn above it (may be empty).
+    pub title: String,
+    /// The x-axis label, with units, e.g. "t \[s\]".
+    pub x_label: String,
+    /// The y-axis label, with units, e.g. "e_V \[ft/s\]".
+    pub y_label: String,
+    /// The lines drawn, in legend order; colours follow this order.
+    pub series: Vec<Series>,
+}
+
+impl Panel {
+    /// An empty panel with its title and axis labels.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series: Vec::new(),
+        }
+    }
+
+    /// The panel with one more series.
+    #[must_use]
+    pub fn with_series(mut self, series: Series) -> Self {
+        self.series.push(series);
+        self
+    }
+}
+
+/// A figure: a title and panels laid out row by row in a grid `columns` wide.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// The figure's title, drawn across the top (may be empty).
+    pub title: String,
+    /// The panels, filled row by row.
+    pub panels: Vec<Panel>,
+    /// The number of grid columns (1 stacks the panels; 0 is treated as 1).
+    pub columns: usize,
+}
+
+impl Figure {
+    /// An empty figure with `columns` grid columns.
+    pub fn new(title: impl Into<String>, columns: usize) -> Self {
+        Self {
+            title: title.into(),
+            panels: Vec::new(),
+            columns,
+        }
+    }
+
+    /// The figure with one more panel.
+    #[must_use]
+    pub fn with_panel(mut self, panel: Panel) -> Self {
+        self.panels.push(panel);
+        self
+    }
+
+    /// The grid shape `(rows, columns)` the renderer uses: `columns` clamped to `1..=panels`.
+    pub fn grid(&self) -> (usize, usize) {
+        let n = self.panels.len().max(1);
+        let cols = self.columns.clamp(1, n);
+        (n.div_ceil(cols), cols)
+    }
+}

@@ -42,7 +42,18 @@ fn sim(args: &[String]) -> Result<()> {
         rest.insert(0, DEFAULT_SCENARIO.into());
     }
     let mut c = cargo();
-    c.args(["run", "--quiet", "--release", "-p", "hsv-cli", "--bin", "hsv", "--", "sim", "--plots"]);
+    c.args([
+        "run",
+        "--quiet",
+        "--release",
+        "-p",
+        "hsv-cli",
+        "--bin",
+        "hsv",
+        "--",
+        "sim",
+        "--plots",
+    ]);
     c.args(&rest);
     status(c)
 }
@@ -66,7 +77,14 @@ fn ci() -> Result<()> {
     fmt.args(["fmt", "--all", "--", "--check"]);
     status(fmt)?;
     let mut clippy = cargo();
-    clippy.args(["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]);
+    clippy.args([
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ]);
     status(clippy)?;
     test(&[])
 }

@@ -64,14 +64,24 @@ pub fn trim_cmd(a: TrimArgs) -> Result<ExitCode> {
     if a.json {
         println!("{}", serde_json::to_string_pretty(&rep)?);
     } else {
-        println!("trim of {} at V = {} ft/s, h = {} ft", rep.vehicle, a.velocity, a.altitude);
+        println!(
+            "trim of {} at V = {} ft/s, h = {} ft",
+            rep.vehicle, a.velocity, a.altitude
+        );
         println!("  alpha   = {:.6} deg", rep.alpha_deg);
         println!("  delta_e = {:.6} deg", rep.delta_e_deg);
         println!("  phi     = {:.6}", rep.phi);
-        println!("  eta     = [{:.6}, {:.6}, {:.6}]", rep.eta[0], rep.eta[1], rep.eta[2]);
+        println!(
+            "  eta     = [{:.6}, {:.6}, {:.6}]",
+            rep.eta[0], rep.eta[1], rep.eta[2]
+        );
         println!(
             "  residual (dV/dt, dgamma/dt, dq/dt) = ({:.2e}, {:.2e}, {:.2e}); max |dx/dt| = {:.2e}; {} Newton iterations",
-            rep.residual[0], rep.residual[1], rep.residual[2], rep.max_abs_state_derivative, rep.iterations
+            rep.residual[0],
+            rep.residual[1],
+            rep.residual[2],
+            rep.max_abs_state_derivative,
+            rep.iterations
         );
     }
     Ok(ExitCode::SUCCESS)
@@ -135,7 +145,12 @@ fn fmt_c(c: &Complex<f64>) -> String {
     if c.im.abs() < 1e-12 {
         format!("{:.6}", c.re)
     } else {
-        format!("{:.6} {} {:.6}i", c.re, if c.im < 0.0 { "-" } else { "+" }, c.im.abs())
+        format!(
+            "{:.6} {} {:.6}i",
+            c.re,
+            if c.im < 0.0 { "-" } else { "+" },
+            c.im.abs()
+        )
     }
 }
 
@@ -145,17 +160,30 @@ pub fn linearize_cmd(a: LinearizeArgs) -> Result<ExitCode> {
     let (x, u) = match (&a.state, &a.input) {
         (Some(s), Some(i)) if !a.at_trim => {
             if s.len() != 11 {
-                bail!("--state needs 11 values (state order {:?}), found {}", idx::NAMES, s.len());
+                bail!(
+                    "--state needs 11 values (state order {:?}), found {}",
+                    idx::NAMES,
+                    s.len()
+                );
             }
             if i.len() != 2 {
-                bail!("--input needs 2 values (phi, delta_e [rad]), found {}", i.len());
+                bail!(
+                    "--input needs 2 values (phi, delta_e [rad]), found {}",
+                    i.len()
+                );
             }
             if s.iter().chain(i).any(|v| !v.is_finite()) {
                 bail!("--state and --input values must be finite");
             }
             let mut x = [0.0; 11];
             x.copy_from_slice(s);
-            (x, Input { phi: i[0], delta_e: i[1] })
+            (
+                x,
+                Input {
+                    phi: i[0],
+                    delta_e: i[1],
+                },
+            )
         }
         (None, None) => {
             let t = trim(&veh, &CoefficientScaling::NOMINAL, a.velocity, a.altitude)
@@ -171,7 +199,9 @@ pub fn linearize_cmd(a: LinearizeArgs) -> Result<ExitCode> {
     let zh = siso_zeros(&lin.a, &lin.b.column(1).into_owned(), &unit(idx::H));
     let zv = siso_zeros(&lin.a, &lin.b.column(0).into_owned(), &unit(idx::V));
     let rows = |m: &nalgebra::DMatrix<f64>| -> Vec<Vec<f64>> {
-        (0..m.nrows()).map(|i| m.row(i).iter().copied().collect()).collect()
+        (0..m.nrows())
+            .map(|i| m.row(i).iter().copied().collect())
+            .collect()
     };
     let rep = LinearReport {
         vehicle: veh.name.clone(),
@@ -182,24 +212,46 @@ pub fn linearize_cmd(a: LinearizeArgs) -> Result<ExitCode> {
         a: rows(&lin.a),
         b: rows(&lin.b),
         eigenvalues: ev.iter().map(Cplx::from).collect(),
-        zeros_delta_e_to_h: zh.as_ref().map(|z| z.1.iter().map(Cplx::from).collect()).unwrap_or_default(),
+        zeros_delta_e_to_h: zh
+            .as_ref()
+            .map(|z| z.1.iter().map(Cplx::from).collect())
+            .unwrap_or_default(),
         relative_degree_delta_e_to_h: zh.as_ref().map(|z| z.0),
-        zeros_phi_to_v: zv.as_ref().map(|z| z.1.iter().map(Cplx::from).collect()).unwrap_or_default(),
+        zeros_phi_to_v: zv
+            .as_ref()
+            .map(|z| z.1.iter().map(Cplx::from).collect())
+            .unwrap_or_default(),
         relative_degree_phi_to_v: zv.as_ref().map(|z| z.0),
     };
     if a.json {
         println!("{}", serde_json::to_string_pretty(&rep)?);
         return Ok(ExitCode::SUCCESS);
     }
-    println!("linearization of {} (state order: {})", rep.vehicle, idx::NAMES.join(", "));
+    println!(
+        "linearization of {} (state order: {})",
+        rep.vehicle,
+        idx::NAMES.join(", ")
+    );
     println!("input order: phi, delta_e [rad]; units ft, ft/s, rad, rad/s");
     println!("A =");
     for r in &rep.a {
-        println!("  {}", r.iter().map(|v| format!("{v:>11.4e}")).collect::<Vec<_>>().join(" "));
+        println!(
+            "  {}",
+            r.iter()
+                .map(|v| format!("{v:>11.4e}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
     }
     println!("B =");
     for r in &rep.b {
-        println!("  {}", r.iter().map(|v| format!("{v:>11.4e}")).collect::<Vec<_>>().join(" "));
+        println!(
+            "  {}",
+            r.iter()
+                .map(|v| format!("{v:>11.4e}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
     }
     println!("eigenvalues:");
     for e in &ev {

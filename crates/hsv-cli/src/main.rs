@@ -15,7 +15,11 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "hsv", version, about = "Hypersonic vehicle flight-control workbench")]
+#[command(
+    name = "hsv",
+    version,
+    about = "Hypersonic vehicle flight-control workbench"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -33,7 +33,10 @@ pub fn run_figures(label: &str, table: &Table, dir: &Path) -> Result<Vec<PathBuf
         ("altitude-tracking", figures::altitude_tracking(&runs)?),
         ("sliding-surfaces", figures::sliding_surfaces(&runs)?),
         ("inputs", figures::inputs(&runs)?),
-        ("disturbance-estimates", figures::disturbance_estimates(&runs)?),
+        (
+            "disturbance-estimates",
+            figures::disturbance_estimates(&runs)?,
+        ),
     ] {
         written.extend(render(&fig, &fig_dir.join(stem))?);
     }

@@ -5,8 +5,8 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use hsv_scenario::output::{Summary, write_outputs};
 use hsv_scenario::load_scenario;
+use hsv_scenario::output::{Summary, write_outputs};
 
 /// Arguments of `hsv sim`.
 #[derive(Args)]
@@ -27,17 +27,23 @@ pub struct SimArgs {
 /// `hsv sim`.
 pub fn run_sim(a: &SimArgs) -> Result<(Summary, PathBuf)> {
     let settings = load_scenario(&a.scenario, &a.overrides)?;
-    let out = hsv_scenario::run(&settings).with_context(|| format!("building the controller of {}", a.scenario.display()))?;
+    let out = hsv_scenario::run(&settings)
+        .with_context(|| format!("building the controller of {}", a.scenario.display()))?;
     let dir = a
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("results").join(&settings.name));
-    write_outputs(&dir, &settings, &out).with_context(|| format!("writing outputs to {}", dir.display()))?;
+    write_outputs(&dir, &settings, &out)
+        .with_context(|| format!("writing outputs to {}", dir.display()))?;
     if a.plots {
         let table = crate::plots::trace_table(&out)?;
         let files = crate::plots::run_figures(&settings.name, &table, &dir)
             .with_context(|| format!("rendering figures into {}", dir.display()))?;
-        println!("figures    {} files in {}/figures", files.len(), dir.display());
+        println!(
+            "figures    {} files in {}/figures",
+            files.len(),
+            dir.display()
+        );
     }
     Ok((Summary::new(&settings, &out), dir))
 }
@@ -45,21 +51,60 @@ pub fn run_sim(a: &SimArgs) -> Result<(Summary, PathBuf)> {
 /// Prints a summary on one screen.
 pub fn print_summary(s: &Summary, dir: &std::path::Path) {
     let m = &s.metrics;
-    println!("scenario   {} ({} on {}, observers v/gamma/alpha/q: {})", s.scenario, s.controller, s.vehicle, s.observers.join("/"));
-    println!("run        {} s at dt = {} s, control period {} s, {} steps in {:.3} s wall", s.t_final_s, s.dt_s, s.control_period_s, s.steps, s.wall_time_s);
-    println!("ended      {}: {}", s.termination.kind, s.termination.reason);
-    println!("RMSE       e_V = {:.6} ft/s   e_h = {:.6} ft   RMS s_h = {:.6}", m.rmse_e_v_ft_s, m.rmse_e_h_ft, m.rms_s_h_ft);
-    println!("max        |e_V| = {:.6} ft/s   |e_h| = {:.6} ft", m.max_abs_e_v_ft_s, m.max_abs_e_h_ft);
-    println!("phi        [{:.4}, {:.4}], saturated {:.2} % of control steps", m.phi.min, m.phi.max, 100.0 * m.phi.saturated_fraction);
-    println!("delta_e    [{:.3}, {:.3}] deg, saturated {:.2} % of control steps", m.delta_e_deg.min, m.delta_e_deg.max, 100.0 * m.delta_e_deg.saturated_fraction);
+    println!(
+        "scenario   {} ({} on {}, observers v/gamma/alpha/q: {})",
+        s.scenario,
+        s.controller,
+        s.vehicle,
+        s.observers.join("/")
+    );
+    println!(
+        "run        {} s at dt = {} s, control period {} s, {} steps in {:.3} s wall",
+        s.t_final_s, s.dt_s, s.control_period_s, s.steps, s.wall_time_s
+    );
+    println!(
+        "ended      {}: {}",
+        s.termination.kind, s.termination.reason
+    );
+    println!(
+        "RMSE       e_V = {:.6} ft/s   e_h = {:.6} ft   RMS s_h = {:.6}",
+        m.rmse_e_v_ft_s, m.rmse_e_h_ft, m.rms_s_h_ft
+    );
+    println!(
+        "max        |e_V| = {:.6} ft/s   |e_h| = {:.6} ft",
+        m.max_abs_e_v_ft_s, m.max_abs_e_h_ft
+    );
+    println!(
+        "phi        [{:.4}, {:.4}], saturated {:.2} % of control steps",
+        m.phi.min,
+        m.phi.max,
+        100.0 * m.phi.saturated_fraction
+    );
+    println!(
+        "delta_e    [{:.3}, {:.3}] deg, saturated {:.2} % of control steps",
+        m.delta_e_deg.min,
+        m.delta_e_deg.max,
+        100.0 * m.delta_e_deg.saturated_fraction
+    );
     let f = &s.final_state;
-    println!("final      t = {:.2} s  V = {:.3} ft/s  h = {:.3} ft  alpha = {:.5} deg  delta_e = {:.5} deg  phi = {:.6}", f.t_s, f.velocity_ft_s, f.altitude_ft, f.alpha_deg, f.delta_e_deg, f.phi);
-    println!("outputs    {}/trace.csv, {}/summary.json", dir.display(), dir.display());
+    println!(
+        "final      t = {:.2} s  V = {:.3} ft/s  h = {:.3} ft  alpha = {:.5} deg  delta_e = {:.5} deg  phi = {:.6}",
+        f.t_s, f.velocity_ft_s, f.altitude_ft, f.alpha_deg, f.delta_e_deg, f.phi
+    );
+    println!(
+        "outputs    {}/trace.csv, {}/summary.json",
+        dir.display(),
+        dir.display()
+    );
 }
 
 /// `hsv sim` entry point.
 pub fn run(a: SimArgs) -> Result<ExitCode> {
     let (summary, dir) = run_sim(&a)?;
     print_summary(&summary, &dir);
-    Ok(if summary.termination.kind == "completed" { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if summary.termination.kind == "completed" {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

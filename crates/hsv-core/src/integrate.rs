@@ -33,8 +33,14 @@ impl<const N: usize> StateVector for [f64; N] {
 /// A one-step method advancing a plant from t to t + dt with the input held (zero-order hold).
 pub trait Integrator {
     /// Returns x(t + dt).
-    fn step<P: Plant>(&mut self, plant: &P, t: f64, x: &P::State, u: &P::Input, dt: f64)
-    -> P::State;
+    fn step<P: Plant>(
+        &mut self,
+        plant: &P,
+        t: f64,
+        x: &P::State,
+        u: &P::Input,
+        dt: f64,
+    ) -> P::State;
 }
 
 /// The classical fourth-order Runge–Kutta method.

@@ -77,7 +77,8 @@ impl ControlModel for NominalModel {
         let al = x.alpha;
         let cm_de = a.cm_de + veh.canard.k_ec * veh.canard.cm_dc;
         Affine {
-            f: (veh.z_t * thrust + qsc * (a.cm0 + a.cm_alpha * al + a.cm_alpha2 * al * al)) / veh.iyy,
+            f: (veh.z_t * thrust + qsc * (a.cm0 + a.cm_alpha * al + a.cm_alpha2 * al * al))
+                / veh.iyy,
             g: qsc * cm_de / veh.iyy,
         }
     }

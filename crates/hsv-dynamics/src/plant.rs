@@ -211,7 +211,8 @@ pub(crate) fn rhs(vehicle: &Vehicle, f: &Forces, d: [f64; 3], x: &FahvState) -> 
         let j = idx::ETA[i];
         let (eta, eta_dot) = (x[j], x[j + 1]);
         dx[j] = eta_dot;
-        dx[j + 1] = -2.0 * mode.zeta * mode.omega * eta_dot - mode.omega * mode.omega * eta + f.n[i];
+        dx[j + 1] =
+            -2.0 * mode.zeta * mode.omega * eta_dot - mode.omega * mode.omega * eta + f.n[i];
     }
     dx
 }

@@ -61,7 +61,9 @@ pub fn trim_state(v: f64, h: f64, alpha: f64, eta: &[f64; 3]) -> FahvState {
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum TrimError {
     /// The flight condition is not a finite positive speed and finite altitude.
-    #[error("trim condition invalid: velocity {v} ft/s, altitude {h} ft (need finite, velocity > 0)")]
+    #[error(
+        "trim condition invalid: velocity {v} ft/s, altitude {h} ft (need finite, velocity > 0)"
+    )]
     InvalidCondition {
         /// V [ft/s].
         v: f64,

@@ -7,7 +7,6 @@ use hsv_core::{Channel, Command, ControlTelemetry, Reference};
 use hsv_dynamics::{FahvState, idx};
 use serde::Serialize;
 
-
 /// Statistics of one input.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct InputStats {

@@ -124,7 +124,9 @@ impl Termination {
                 variable,
                 value,
                 bound,
-            } => format!("{variable} = {value:.6} left the envelope (bound {bound}) at t = {t:.3} s"),
+            } => {
+                format!("{variable} = {value:.6} left the envelope (bound {bound}) at t = {t:.3} s")
+            }
         }
     }
     /// Time of termination (t-final when completed) [s].
@@ -235,7 +237,12 @@ pub enum BuildError {
 pub fn build_observers(s: &Settings) -> Result<[BoxedChannelObserver; 4], BuildError> {
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let [a, b, c, d] = &s.observers;
-    Ok([a.build(&mut rng)?, b.build(&mut rng)?, c.build(&mut rng)?, d.build(&mut rng)?])
+    Ok([
+        a.build(&mut rng)?,
+        b.build(&mut rng)?,
+        c.build(&mut rng)?,
+        d.build(&mut rng)?,
+    ])
 }
 
 /// Builds the controller a scenario names.

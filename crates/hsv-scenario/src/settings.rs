@@ -4,13 +4,13 @@
 use std::path::{Path, PathBuf};
 
 use hsv_aero::{CoefficientScaling, Vehicle};
+use hsv_core::Channel;
 use hsv_dynamics::{
     DisturbanceShape, DisturbanceTerm, DisturbedChannel, NominalModel, Perturbations,
     ScalingWindow, Trim, trim,
 };
-use hsv_smpc::{ChannelGains, SmpcParams};
-use hsv_core::Channel;
 use hsv_observers::{ObserverKind, ObserverParams};
+use hsv_smpc::{ChannelGains, SmpcParams};
 use hsv_td::{DifferentiatorParams, TdParams};
 
 use crate::error::{LoadError, Problem, locate_key, toml_problem};
@@ -123,8 +123,16 @@ impl Settings {
     /// window's end, capped at t-final [s]. `None` for a nominal scenario.
     pub fn perturbed_window(&self) -> Option<(f64, f64)> {
         let p = &self.perturbations;
-        let starts = p.scaling.iter().map(|w| w.t_start).chain(p.disturbances.iter().map(|d| d.t_start));
-        let ends = p.scaling.iter().map(|w| w.t_end).chain(p.disturbances.iter().map(|d| d.t_end));
+        let starts = p
+            .scaling
+            .iter()
+            .map(|w| w.t_start)
+            .chain(p.disturbances.iter().map(|d| d.t_start));
+        let ends = p
+            .scaling
+            .iter()
+            .map(|w| w.t_end)
+            .chain(p.disturbances.iter().map(|d| d.t_end));
         let t0 = starts.fold(f64::INFINITY, f64::min);
         let t1 = ends.fold(f64::NEG_INFINITY, f64::max).min(self.t_final);
         (t0.is_finite() && t1 > t0).then_some((t0, t1))
@@ -197,7 +205,11 @@ pub fn load_scenario(path: &Path, overrides: &[String]) -> Result<Settings, Load
 }
 
 /// Parses and validates scenario text; `path` locates the vehicle file and names the file in errors.
-pub fn parse_scenario(text: &str, path: &Path, overrides: &[String]) -> Result<Settings, LoadError> {
+pub fn parse_scenario(
+    text: &str,
+    path: &Path,
+    overrides: &[String],
+) -> Result<Settings, LoadError> {
     let invalid = |problems| LoadError::Invalid {
         path: path.to_path_buf(),
         problems,
@@ -261,42 +273,102 @@ fn validate(
     if dt_ok && r.dt_s > 0.05 {
         c.push(
             "run.dt-s",
-            format!("expected at most 0.05 s (RK4 on the 109 rad/s elastic mode), found {}", r.dt_s),
+            format!(
+                "expected at most 0.05 s (RK4 on the 109 rad/s elastic mode), found {}",
+                r.dt_s
+            ),
         );
     }
     let dt = if dt_ok { r.dt_s } else { 1e-3 };
     let control_every = c.multiple("run.control-period-s", r.control_period_s.unwrap_or(dt), dt);
     let record_every = c.multiple("run.record-period-s", r.record_period_s, dt);
     if r.t_final_s.is_finite() && r.t_final_s / dt > 1e9 {
-        c.push("run.t-final-s", format!("expected at most 1e9 steps of dt, found {}", r.t_final_s / dt));
+        c.push(
+            "run.t-final-s",
+            format!(
+                "expected at most 1e9 steps of dt, found {}",
+                r.t_final_s / dt
+            ),
+        );
     }
     // [initial]
     let i = &f.initial;
-    c.range("initial.velocity-ft-s", i.velocity_ft_s, 1000.0, 20000.0, "ft/s");
+    c.range(
+        "initial.velocity-ft-s",
+        i.velocity_ft_s,
+        1000.0,
+        20000.0,
+        "ft/s",
+    );
     c.range("initial.altitude-ft", i.altitude_ft, 0.0, 200000.0, "ft");
     c.finite("initial.velocity-offset-ft-s", i.velocity_offset_ft_s);
     c.finite("initial.altitude-offset-ft", i.altitude_offset_ft);
-    c.range("initial.alpha-offset-deg", i.alpha_offset_deg, -10.0, 10.0, "deg");
-    c.range("initial.gamma-offset-deg", i.gamma_offset_deg, -10.0, 10.0, "deg");
+    c.range(
+        "initial.alpha-offset-deg",
+        i.alpha_offset_deg,
+        -10.0,
+        10.0,
+        "deg",
+    );
+    c.range(
+        "initial.gamma-offset-deg",
+        i.gamma_offset_deg,
+        -10.0,
+        10.0,
+        "deg",
+    );
     // [reference]
     let rf = &f.reference;
-    c.range("reference.velocity-command-ft-s", rf.velocity_command_ft_s, 1000.0, 20000.0, "ft/s");
-    c.range("reference.altitude-command-ft", rf.altitude_command_ft, 0.0, 200000.0, "ft");
+    c.range(
+        "reference.velocity-command-ft-s",
+        rf.velocity_command_ft_s,
+        1000.0,
+        20000.0,
+        "ft/s",
+    );
+    c.range(
+        "reference.altitude-command-ft",
+        rf.altitude_command_ft,
+        0.0,
+        200000.0,
+        "ft",
+    );
     c.positive("reference.omega-rad-s", rf.omega_rad_s);
     c.positive("reference.zeta", rf.zeta);
     // [limits]
     let l = &f.limits;
     c.finite("limits.phi-min", l.phi_min);
     c.finite("limits.phi-max", l.phi_max);
-    c.range("limits.delta-e-min-deg", l.delta_e_min_deg, -90.0, 90.0, "deg");
-    c.range("limits.delta-e-max-deg", l.delta_e_max_deg, -90.0, 90.0, "deg");
+    c.range(
+        "limits.delta-e-min-deg",
+        l.delta_e_min_deg,
+        -90.0,
+        90.0,
+        "deg",
+    );
+    c.range(
+        "limits.delta-e-max-deg",
+        l.delta_e_max_deg,
+        -90.0,
+        90.0,
+        "deg",
+    );
     if l.phi_min >= l.phi_max {
-        c.push("limits.phi-max", format!("expected phi-max > phi-min = {}, found {}", l.phi_min, l.phi_max));
+        c.push(
+            "limits.phi-max",
+            format!(
+                "expected phi-max > phi-min = {}, found {}",
+                l.phi_min, l.phi_max
+            ),
+        );
     }
     if l.delta_e_min_deg >= l.delta_e_max_deg {
         c.push(
             "limits.delta-e-max-deg",
-            format!("expected delta-e-max-deg > delta-e-min-deg = {}, found {}", l.delta_e_min_deg, l.delta_e_max_deg),
+            format!(
+                "expected delta-e-max-deg > delta-e-min-deg = {}, found {}",
+                l.delta_e_min_deg, l.delta_e_max_deg
+            ),
         );
     }
     // [envelope]
@@ -310,18 +382,41 @@ fn validate(
         c.finite(k, v);
     }
     if e.velocity_min_ft_s >= e.velocity_max_ft_s {
-        c.push("envelope.velocity-max-ft-s", "expected velocity-max-ft-s > velocity-min-ft-s".into());
+        c.push(
+            "envelope.velocity-max-ft-s",
+            "expected velocity-max-ft-s > velocity-min-ft-s".into(),
+        );
     }
     if e.altitude_min_ft >= e.altitude_max_ft {
-        c.push("envelope.altitude-max-ft", "expected altitude-max-ft > altitude-min-ft".into());
+        c.push(
+            "envelope.altitude-max-ft",
+            "expected altitude-max-ft > altitude-min-ft".into(),
+        );
     }
-    c.range("envelope.alpha-max-abs-deg", e.alpha_max_abs_deg, 0.0, 90.0, "deg");
-    c.range("envelope.gamma-max-abs-deg", e.gamma_max_abs_deg, 0.0, 90.0, "deg");
+    c.range(
+        "envelope.alpha-max-abs-deg",
+        e.alpha_max_abs_deg,
+        0.0,
+        90.0,
+        "deg",
+    );
+    c.range(
+        "envelope.gamma-max-abs-deg",
+        e.gamma_max_abs_deg,
+        0.0,
+        90.0,
+        "deg",
+    );
     c.positive("envelope.q-max-abs-deg-s", e.q_max_abs_deg_s);
 
     // trim at the initial condition (needed for the stability check and the initial state)
     let trim_result = if i.velocity_ft_s.is_finite() && i.altitude_ft.is_finite() {
-        match trim(&vehicle, &CoefficientScaling::NOMINAL, i.velocity_ft_s, i.altitude_ft) {
+        match trim(
+            &vehicle,
+            &CoefficientScaling::NOMINAL,
+            i.velocity_ft_s,
+            i.altitude_ft,
+        ) {
             Ok(t) => Some(t),
             Err(err) => {
                 c.push("initial", format!("{err}"));
@@ -334,7 +429,10 @@ fn validate(
     if let Some(t) = &trim_result {
         let inside = |v: f64, (lo, hi): (f64, f64)| v >= lo && v <= hi;
         if !inside(t.phi, (l.phi_min, l.phi_max))
-            || !inside(t.delta_e.to_degrees(), (l.delta_e_min_deg, l.delta_e_max_deg))
+            || !inside(
+                t.delta_e.to_degrees(),
+                (l.delta_e_min_deg, l.delta_e_max_deg),
+            )
         {
             c.push(
                 "initial",
@@ -356,16 +454,40 @@ fn validate(
     };
     let observers = [
         observer_params("v", Channel::V, &f.observer.v, t_pred(Channel::V), &mut c),
-        observer_params("gamma", Channel::Gamma, &f.observer.gamma, t_pred(Channel::Gamma), &mut c),
-        observer_params("alpha", Channel::Alpha, &f.observer.alpha, t_pred(Channel::Alpha), &mut c),
+        observer_params(
+            "gamma",
+            Channel::Gamma,
+            &f.observer.gamma,
+            t_pred(Channel::Gamma),
+            &mut c,
+        ),
+        observer_params(
+            "alpha",
+            Channel::Alpha,
+            &f.observer.alpha,
+            t_pred(Channel::Alpha),
+            &mut c,
+        ),
         observer_params("q", Channel::Q, &f.observer.q, t_pred(Channel::Q), &mut c),
     ];
     // [[uncertainty]], [[disturbance]]
     let mut perturbations = Perturbations::default();
     for (n, u) in f.uncertainty.iter().enumerate() {
         let key = |k: &str| format!("uncertainty[{n}].{k}");
-        window(&mut c, &key("t-start-s"), &key("t-end-s"), u.t_start_s, u.t_end_s, r.t_final_s);
-        for (k, v) in [("lift", u.lift), ("drag", u.drag), ("thrust", u.thrust), ("moment", u.moment)] {
+        window(
+            &mut c,
+            &key("t-start-s"),
+            &key("t-end-s"),
+            u.t_start_s,
+            u.t_end_s,
+            r.t_final_s,
+        );
+        for (k, v) in [
+            ("lift", u.lift),
+            ("drag", u.drag),
+            ("thrust", u.thrust),
+            ("moment", u.moment),
+        ] {
             c.range(&key(k), v, 0.0, 10.0, "(factor)");
         }
         perturbations.scaling.push(ScalingWindow {
@@ -381,13 +503,23 @@ fn validate(
     }
     for (n, d) in f.disturbance.iter().enumerate() {
         let key = |k: &str| format!("disturbance[{n}].{k}");
-        window(&mut c, &key("t-start-s"), &key("t-end-s"), d.t_start_s, d.t_end_s, r.t_final_s);
+        window(
+            &mut c,
+            &key("t-start-s"),
+            &key("t-end-s"),
+            d.t_start_s,
+            d.t_end_s,
+            r.t_final_s,
+        );
         let channel = match d.channel.as_str() {
             "v" => Some(DisturbedChannel::V),
             "gamma" => Some(DisturbedChannel::Gamma),
             "q" => Some(DisturbedChannel::Q),
             other => {
-                c.push(&key("channel"), format!("expected one of v, gamma, q, found `{other}`"));
+                c.push(
+                    &key("channel"),
+                    format!("expected one of v, gamma, q, found `{other}`"),
+                );
                 None
             }
         };
@@ -397,15 +529,22 @@ fn validate(
         c.finite(&key("phase-rad"), d.phase_rad);
         c.finite(&key("slope"), d.slope);
         let shape = match d.shape.as_str() {
-            "constant" => Some(DisturbanceShape::Constant { value: d.scale * d.amplitude }),
+            "constant" => Some(DisturbanceShape::Constant {
+                value: d.scale * d.amplitude,
+            }),
             "sine" => Some(DisturbanceShape::Sine {
                 amplitude: d.scale * d.amplitude,
                 omega: d.omega_rad_s,
                 phase: d.phase_rad,
             }),
-            "ramp" => Some(DisturbanceShape::Ramp { slope: d.scale * d.slope }),
+            "ramp" => Some(DisturbanceShape::Ramp {
+                slope: d.scale * d.slope,
+            }),
             other => {
-                c.push(&key("shape"), format!("expected one of constant, sine, ramp, found `{other}`"));
+                c.push(
+                    &key("shape"),
+                    format!("expected one of constant, sine, ramp, found `{other}`"),
+                );
                 None
             }
         };
@@ -451,7 +590,10 @@ fn validate(
         },
         limits: Limits {
             phi: (l.phi_min, l.phi_max),
-            delta_e: (l.delta_e_min_deg.to_radians(), l.delta_e_max_deg.to_radians()),
+            delta_e: (
+                l.delta_e_min_deg.to_radians(),
+                l.delta_e_max_deg.to_radians(),
+            ),
         },
         envelope: Envelope {
             v: (e.velocity_min_ft_s, e.velocity_max_ft_s),
@@ -472,10 +614,18 @@ fn window(c: &mut Checker, k0: &str, k1: &str, t0: f64, t1: f64, t_final: f64) {
         return;
     }
     if t0.is_finite() && t_final.is_finite() && t0 >= t_final {
-        c.push(k0, format!("expected a start inside the run (before run.t-final-s = {t_final}), found {t0}"));
+        c.push(
+            k0,
+            format!(
+                "expected a start inside the run (before run.t-final-s = {t_final}), found {t0}"
+            ),
+        );
     }
     if t1.is_nan() || t1 <= t0 {
-        c.push(k1, format!("expected an end after the start {t0} s, found {t1}"));
+        c.push(
+            k1,
+            format!("expected an end after the start {t0} s, found {t1}"),
+        );
     }
 }
 
@@ -488,27 +638,49 @@ fn observer_params(
 ) -> ObserverParams {
     let key = |k: &str| format!("observer.{name}.{k}");
     let Some(kind) = ObserverKind::from_name(&o.kind) else {
-        c.push(&key("kind"), format!("expected one of none, elm, rbf, eso, found `{}`", o.kind));
+        c.push(
+            &key("kind"),
+            format!("expected one of none, elm, rbf, eso, found `{}`", o.kind),
+        );
         return ObserverParams::None;
     };
     // keys that belong to another kind are an error, not silently ignored
     let given: [(&str, bool, &[ObserverKind]); 12] = [
         ("hidden", o.hidden.is_some(), &[ObserverKind::Elm]),
-        ("learning-rate", o.learning_rate.is_some(), &[ObserverKind::Elm, ObserverKind::Rbf]),
+        (
+            "learning-rate",
+            o.learning_rate.is_some(),
+            &[ObserverKind::Elm, ObserverKind::Rbf],
+        ),
         ("input-scale", o.input_scale.is_some(), &[ObserverKind::Elm]),
-        ("weight-range", o.weight_range.is_some(), &[ObserverKind::Elm]),
+        (
+            "weight-range",
+            o.weight_range.is_some(),
+            &[ObserverKind::Elm],
+        ),
         ("bias-range", o.bias_range.is_some(), &[ObserverKind::Elm]),
         ("beta0", o.beta0.is_some(), &[ObserverKind::Elm]),
-        ("leakage", o.leakage.is_some(), &[ObserverKind::Elm, ObserverKind::Rbf]),
+        (
+            "leakage",
+            o.leakage.is_some(),
+            &[ObserverKind::Elm, ObserverKind::Rbf],
+        ),
         ("beta-bound", o.beta_bound.is_some(), &[ObserverKind::Elm]),
         ("centres", o.centres.is_some(), &[ObserverKind::Rbf]),
         ("e-range", o.e_range.is_some(), &[ObserverKind::Rbf]),
         ("width", o.width.is_some(), &[ObserverKind::Rbf]),
-        ("bandwidth-rad-s", o.bandwidth_rad_s.is_some(), &[ObserverKind::Eso]),
+        (
+            "bandwidth-rad-s",
+            o.bandwidth_rad_s.is_some(),
+            &[ObserverKind::Eso],
+        ),
     ];
     for (k, present, kinds) in given {
         if present && !kinds.contains(&kind) {
-            c.push(&key(k), format!("not a parameter of observer kind `{}`", kind.name()));
+            c.push(
+                &key(k),
+                format!("not a parameter of observer kind `{}`", kind.name()),
+            );
         }
     }
     let p = match kind {
@@ -549,7 +721,13 @@ fn observer_params(
 fn td_params(key: &str, t: &file::TdFile, c: &mut Checker) -> DifferentiatorParams {
     match t.kind.as_str() {
         "arctan" => {
-            for (k, v) in [("r", t.r), ("a1", t.a1), ("b1", t.b1), ("a2", t.a2), ("b2", t.b2)] {
+            for (k, v) in [
+                ("r", t.r),
+                ("a1", t.a1),
+                ("b1", t.b1),
+                ("a2", t.a2),
+                ("b2", t.b2),
+            ] {
                 c.positive(&format!("{key}.{k}"), v);
             }
             DifferentiatorParams::Arctan(TdParams {
@@ -565,7 +743,10 @@ fn td_params(key: &str, t: &file::TdFile, c: &mut Checker) -> DifferentiatorPara
             DifferentiatorParams::FirstOrder { tau: t.tau_s }
         }
         other => {
-            c.push(&format!("{key}.kind"), format!("expected one of arctan, first-order, found `{other}`"));
+            c.push(
+                &format!("{key}.kind"),
+                format!("expected one of arctan, first-order, found `{other}`"),
+            );
             DifferentiatorParams::default()
         }
     }
@@ -580,7 +761,10 @@ fn controller_choice(
     match f.kind.as_str() {
         "smpc" => {
             let Some(s) = &f.smpc else {
-                c.push("controller.smpc", "controller.kind = \"smpc\" needs a [controller.smpc] table".into());
+                c.push(
+                    "controller.smpc",
+                    "controller.kind = \"smpc\" needs a [controller.smpc] table".into(),
+                );
                 return None;
             };
             let model = NominalModel::new(vehicle.clone());
@@ -595,18 +779,27 @@ fn controller_choice(
                         0.0
                     }
                     (_, Some(_), false) | (Some(_), _, false) => {
-                        c.push(&key("r"), format!("channel {name} has no control weight (only v and q do)"));
+                        c.push(
+                            &key("r"),
+                            format!("channel {name} has no control weight (only v and q do)"),
+                        );
                         0.0
                     }
                     (Some(r), None, true) => {
                         if !(r.is_finite() && r >= 0.0) {
-                            c.push(&key("r"), format!("expected a finite number >= 0, found {r}"));
+                            c.push(
+                                &key("r"),
+                                format!("expected a finite number >= 0, found {r}"),
+                            );
                         }
                         r
                     }
                     (None, Some(l), true) => {
                         if !(l.is_finite() && l >= 0.0) {
-                            c.push(&key("lambda"), format!("expected a finite number >= 0, found {l}"));
+                            c.push(
+                                &key("lambda"),
+                                format!("expected a finite number >= 0, found {l}"),
+                            );
                         }
                         // R = λ T² g² at the initial condition (paper §4.3)
                         match (&x0, trim) {
@@ -623,7 +816,11 @@ fn controller_choice(
                     }
                     (None, None, _) => 0.0,
                 };
-                ChannelGains { c: g.c, t_pred: g.t_s, r }
+                ChannelGains {
+                    c: g.c,
+                    t_pred: g.t_s,
+                    r,
+                }
             };
             let params = SmpcParams {
                 v: gains("v", &s.v, true, c),
@@ -651,7 +848,10 @@ fn controller_choice(
             let tau = match f.elevator_reference.as_str() {
                 "trim" => None,
                 "low-pass" => {
-                    c.positive("controller.elevator-reference-tau-s", f.elevator_reference_tau_s);
+                    c.positive(
+                        "controller.elevator-reference-tau-s",
+                        f.elevator_reference_tau_s,
+                    );
                     Some(f.elevator_reference_tau_s)
                 }
                 other => {
@@ -676,7 +876,8 @@ fn controller_choice(
                         .iter()
                         .enumerate()
                         .map(|(n, s)| {
-                            let k = |x: &str| format!("controller.open-loop.elevator-step[{n}].{x}");
+                            let k =
+                                |x: &str| format!("controller.open-loop.elevator-step[{n}].{x}");
                             c.finite(&k("t-start-s"), s.t_start_s);
                             c.finite(&k("t-end-s"), s.t_end_s);
                             c.range(&k("amplitude-deg"), s.amplitude_deg, -20.0, 20.0, "deg");
@@ -685,10 +886,15 @@ fn controller_choice(
                         .collect()
                 })
                 .unwrap_or_default();
-            Some(ControllerChoice::OpenLoop { elevator_steps: steps })
+            Some(ControllerChoice::OpenLoop {
+                elevator_steps: steps,
+            })
         }
         other => {
-            c.push("controller.kind", format!("expected one of smpc, open-loop, found `{other}`"));
+            c.push(
+                "controller.kind",
+                format!("expected one of smpc, open-loop, found `{other}`"),
+            );
             None
         }
     }

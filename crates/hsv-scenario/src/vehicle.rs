@@ -179,7 +179,8 @@ pub fn parse_vehicle(text: &str, path: &Path) -> Result<Vehicle, LoadError> {
         path: path.to_path_buf(),
         problems,
     };
-    let file: VehicleFile = toml::from_str(text).map_err(|e| invalid(vec![toml_problem(text, &e)]))?;
+    let file: VehicleFile =
+        toml::from_str(text).map_err(|e| invalid(vec![toml_problem(text, &e)]))?;
     if file.elastic_mode.len() > 3 {
         return Err(invalid(vec![Problem {
             key: "elastic-mode".into(),

@@ -20,8 +20,16 @@ fn trim_reproduces_spec_table() {
     for (name, v, alpha_deg, de_deg, phi) in cases {
         let veh = vehicle(name);
         let t = trim(&veh, &CoefficientScaling::NOMINAL, v, 85000.0).expect("trim");
-        assert!((t.alpha.to_degrees() - alpha_deg).abs() < 1e-4, "{name} {v}: alpha {}", t.alpha.to_degrees());
-        assert!((t.delta_e.to_degrees() - de_deg).abs() < 1e-4, "{name} {v}: de {}", t.delta_e.to_degrees());
+        assert!(
+            (t.alpha.to_degrees() - alpha_deg).abs() < 1e-4,
+            "{name} {v}: alpha {}",
+            t.alpha.to_degrees()
+        );
+        assert!(
+            (t.delta_e.to_degrees() - de_deg).abs() < 1e-4,
+            "{name} {v}: de {}",
+            t.delta_e.to_degrees()
+        );
         assert!((t.phi - phi).abs() < 1e-5, "{name} {v}: phi {}", t.phi);
         // the trimmed state is an equilibrium of the full 11-state plant (h and η̇ included)
         let plant = FahvPlant::nominal(veh.clone());
@@ -34,7 +42,13 @@ fn trim_reproduces_spec_table() {
 
 #[test]
 fn static_elastic_deflection_matches_spec() {
-    let t = trim(&vehicle("fahv-representative"), &CoefficientScaling::NOMINAL, 7846.4, 85000.0).unwrap();
+    let t = trim(
+        &vehicle("fahv-representative"),
+        &CoefficientScaling::NOMINAL,
+        7846.4,
+        85000.0,
+    )
+    .unwrap();
     for (got, want) in t.eta.iter().zip([1.354214, 0.164725, 0.020118]) {
         assert!((got - want).abs() < 1e-6, "eta {got} vs {want}");
     }
@@ -52,7 +66,10 @@ fn jacobian_matches_published_linearization() {
     x[idx::H] = 85000.0;
     x[idx::ALPHA] = a_deg;
     x[idx::GAMMA] = 0.0; // θ = α, so γ = 0
-    let u = Command { phi: 0.2514, delta_e: 11.4635f64.to_radians() };
+    let u = Command {
+        phi: 0.2514,
+        delta_e: 11.4635f64.to_radians(),
+    };
     let lin = linearize(&plant, 0.0, &x, &u);
     // new coordinates z = [h, V, α, θ, q]; old x_r = [V, γ, h, α, q] with γ = θ − α
     // x_r = T z
@@ -75,20 +92,41 @@ fn jacobian_matches_published_linearization() {
         [0.0, 0.0, 0.0, 0.0, 1.0],
         [0.0, -2.08e-6, 2.945, 0.0, 0.0],
     ];
-    let b_pub = [[24.43, -37.19], [-8.385e-5, -0.01121], [0.0, 0.0], [0.123, -1.49]];
+    let b_pub = [
+        [24.43, -37.19],
+        [-8.385e-5, -0.01121],
+        [0.0, 0.0],
+        [0.123, -1.49],
+    ];
     let close = |got: f64, want: f64| {
-        if want == 0.0 { got.abs() < 1e-9 } else { ((got - want) / want).abs() < 0.01 }
+        if want == 0.0 {
+            got.abs() < 1e-9
+        } else {
+            ((got - want) / want).abs() < 0.01
+        }
     };
     for (r, row) in a_pub.iter().enumerate() {
         for c in 2..5 {
             let got = a_z[(r + 1, c)];
-            assert!(close(got, row[c]), "A({},{}) = {got}, published {}", r + 2, c + 1, row[c]);
+            assert!(
+                close(got, row[c]),
+                "A({},{}) = {got}, published {}",
+                r + 2,
+                c + 1,
+                row[c]
+            );
         }
     }
     for (r, row) in b_pub.iter().enumerate() {
         for c in 0..2 {
             let got = b_z[(r + 1, c)];
-            assert!(close(got, row[c]), "B({},{}) = {got}, published {}", r + 2, c + 1, row[c]);
+            assert!(
+                close(got, row[c]),
+                "B({},{}) = {got}, published {}",
+                r + 2,
+                c + 1,
+                row[c]
+            );
         }
     }
 }
@@ -126,5 +164,8 @@ fn rk4_converges_at_fourth_order() {
     // the ratio climbs toward 2⁴ = 16 as dt falls
     assert!(r1 > 10.0 && r2 > 13.0, "ratios {r1} {r2}");
     assert!((15.0..17.0).contains(&r3), "asymptotic ratio {r3}");
-    assert!(r1 < r2 && r2 < r3 + 0.5, "ratios not approaching 16: {r1} {r2} {r3}");
+    assert!(
+        r1 < r2 && r2 < r3 + 0.5,
+        "ratios not approaching 16: {r1} {r2} {r3}"
+    );
 }

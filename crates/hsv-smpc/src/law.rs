@@ -82,7 +82,8 @@ impl PiSurface {
     /// u = −(T²g² + R)⁻¹ T g [s + T (f + D̂ − ż_d + c e)].
     fn weighted_command(&self, s: f64, e: f64, f: f64, g: f64, d_hat: f64, zd_dot: f64) -> f64 {
         let t = self.gains.t_pred;
-        -(t * g) / (t * t * g * g + self.gains.r) * (s + t * (f + d_hat - zd_dot + self.gains.c * e))
+        -(t * g) / (t * t * g * g + self.gains.r)
+            * (s + t * (f + d_hat - zd_dot + self.gains.c * e))
     }
 }
 
@@ -274,9 +275,9 @@ impl AltitudeSmpc {
         let e_q = x.q - q_d;
         let aff_q = model.pitch(x, y.u_applied.phi);
         if bumpless {
-            let s0 = self
-                .q
-                .surface_for_weighted(y.u_applied.delta_e, e_q, aff_q.f, aff_q.g, q_d_dot);
+            let s0 =
+                self.q
+                    .surface_for_weighted(y.u_applied.delta_e, e_q, aff_q.f, aff_q.g, q_d_dot);
             self.q.preset(s0, e_q);
         }
         let s_q = self.q.surface(e_q);

@@ -1,0 +1,151 @@
+//! Case 1 end to end (spec `fahv-model.md` §6–7; paper §5, Table 4): the SMPC closed loop on the truth
+//! plant, its accuracy, its end state, its independence of the step, and the sliding-surface law
+//! ṡ = −s/T it is derived from (paper Eq. 61–65).
+
+use hsv_aero::CoefficientScaling;
+use hsv_dynamics::{idx, trim};
+use hsv_scenario::runner::{TRACE_WIDTH, trace_columns};
+use hsv_scenario::{RunOutput, Settings, Termination, load_scenario, run, workspace_root};
+
+fn case1(overrides: &[&str]) -> Settings {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    load_scenario(&workspace_root().join("scenarios/case1-nominal.toml"), &o).expect("scenario")
+}
+
+fn column<'a>(out: &'a RunOutput, name: &str) -> impl Iterator<Item = f64> + 'a {
+    let i = trace_columns()
+        .iter()
+        .position(|c| c == name)
+        .expect("column");
+    out.trace.chunks_exact(TRACE_WIDTH).map(move |r| r[i])
+}
+
+#[test]
+fn case1_smpc_alone_meets_the_papers_table4_and_ends_on_the_final_trim() {
+    let s = case1(&[]);
+    let out = run(&s).unwrap();
+    let m = &out.metrics;
+    eprintln!(
+        "case 1 SMPC: rmse e_V {:.6} ft/s, e_h {:.6} ft, rms s_h {:.6}, sat phi {:.4}, de {:.4}",
+        m.rmse_e_v_ft_s,
+        m.rmse_e_h_ft,
+        m.rms_s_h_ft,
+        m.phi.saturated_fraction,
+        m.delta_e_deg.saturated_fraction
+    );
+    assert_eq!(out.termination, Termination::Completed);
+    // paper Table 4, SMPC: 0.0048 ft/s and 0.5751 ft
+    assert!(m.rmse_e_v_ft_s <= 0.0048, "e_V rmse {}", m.rmse_e_v_ft_s);
+    assert!(m.rmse_e_h_ft <= 0.5751, "e_h rmse {}", m.rmse_e_h_ft);
+    // no saturation chatter: the commands stay inside the limits
+    assert!(m.phi.saturated_fraction < 1e-3 && m.delta_e_deg.saturated_fraction < 1e-3);
+    // end state: the level trim at 8820 ft/s, 86000 ft (spec §7: α = 1.09004°, δe = 11.43803°,
+    // φ = 0.282160), checked against our own trim solver and the spec's figures
+    let x = &out.final_state;
+    let t = trim(&s.vehicle, &CoefficientScaling::NOMINAL, 8820.0, 86000.0).unwrap();
+    assert!((x[idx::V] - 8820.0).abs() < 1e-2, "V {}", x[idx::V]);
+    assert!((x[idx::H] - 86000.0).abs() < 1e-2, "h {}", x[idx::H]);
+    assert!((x[idx::ALPHA] - t.alpha).to_degrees().abs() < 1e-3);
+    assert!((out.final_input.delta_e - t.delta_e).to_degrees().abs() < 1e-3);
+    assert!((out.final_input.phi - t.phi).abs() < 1e-4);
+    assert!((t.alpha.to_degrees() - 1.09004).abs() < 1e-4);
+    assert!((t.delta_e.to_degrees() - 11.43803).abs() < 1e-4);
+    assert!((t.phi - 0.282160).abs() < 1e-5);
+}
+
+#[test]
+fn case1_figures_do_not_depend_on_the_step() {
+    let ra = run(&case1(&[])).unwrap();
+    let rb = run(&case1(&["run.dt-s=0.0005", "run.record-period-s=0.01"])).unwrap();
+    assert_eq!(ra.termination, Termination::Completed);
+    assert_eq!(rb.termination, Termination::Completed);
+    let (a, b) = (ra.metrics, rb.metrics);
+    for (name, x, y) in [
+        ("rmse e_V", a.rmse_e_v_ft_s, b.rmse_e_v_ft_s),
+        ("rmse e_h", a.rmse_e_h_ft, b.rmse_e_h_ft),
+        ("rms s_h", a.rms_s_h_ft, b.rms_s_h_ft),
+        ("max e_h", a.max_abs_e_h_ft, b.max_abs_e_h_ft),
+    ] {
+        let rel = (x - y).abs() / y.abs();
+        eprintln!("{name}: dt=1ms {x:.6e}, dt=0.5ms {y:.6e}, rel diff {rel:.2e}");
+        assert!(rel < 0.05, "{name}: {x} vs {y}");
+    }
+}
+
+/// Rigid vehicle, exact model knowledge in the V channel (the nominal f_V + g_V φ is exact there)
+/// and R = 0: the velocity surface obeys ṡ_V = −s_V/T_V. In the q channel the model is exact too,
+/// so ṡ_q + s_q/T_q equals the TD's derivative error q̇_d,TD − q̇_d.
+#[test]
+fn sliding_surfaces_obey_the_derived_law_on_the_rigid_vehicle() {
+    let s = case1(&[
+        "vehicle=../vehicles/parker2007-rigid.toml",
+        "run.t-final-s=4",
+        "run.record-period-s=0.001",
+        "initial.velocity-offset-ft-s=2",
+        "controller.smpc.v.lambda=0",
+        "controller.smpc.q.lambda=0",
+    ]);
+    let out = run(&s).unwrap();
+    assert_eq!(out.termination, Termination::Completed);
+    let dt = 0.001;
+    let t_v = match &s.controller {
+        hsv_scenario::settings::ControllerChoice::Smpc { params, .. } => params.v.t_pred,
+        _ => unreachable!(),
+    };
+    let t_q = match &s.controller {
+        hsv_scenario::settings::ControllerChoice::Smpc { params, .. } => params.q.t_pred,
+        _ => unreachable!(),
+    };
+    let sv: Vec<f64> = column(&out, "s_v").collect();
+    let sq: Vec<f64> = column(&out, "s_q").collect();
+    let qd: Vec<f64> = column(&out, "q_cmd").collect();
+    let qd_td: Vec<f64> = column(&out, "q_cmd_dot").collect();
+    let (mut worst_v, mut scale_v, mut worst_q, mut scale_q) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for k in 2..sv.len() - 2 {
+        // ṡ over one control step (forward difference matches the one-step law, Euler integral)
+        let ds_v = (sv[k + 1] - sv[k]) / dt;
+        worst_v = worst_v.max((ds_v + sv[k] / t_v).abs());
+        scale_v = scale_v.max((sv[k] / t_v).abs());
+        let ds_q = (sq[k + 1] - sq[k]) / dt;
+        let td_err = qd_td[k] - (qd[k + 1] - qd[k]) / dt;
+        worst_q = worst_q.max((ds_q + sq[k] / t_q - td_err).abs());
+        scale_q = scale_q.max((sq[k] / t_q).abs());
+    }
+    eprintln!(
+        "V: max |ṡ + s/T| = {worst_v:.3e} (scale {scale_v:.3e}); q: {worst_q:.3e} (scale {scale_q:.3e})"
+    );
+    assert!(
+        worst_v < 0.01 * scale_v,
+        "V channel: {worst_v} vs {scale_v}"
+    );
+    assert!(
+        worst_q < 0.05 * scale_q,
+        "q channel: {worst_q} vs {scale_q}"
+    );
+}
+
+#[test]
+fn gains_out_of_range_and_unstable_weights_are_rejected_with_the_key() {
+    let path = workspace_root().join("scenarios/case1-nominal.toml");
+    let err = load_scenario(&path, &["controller.smpc.h.t-s=-3".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("controller.smpc.h.t-s") && err.contains("-3"),
+        "{err}"
+    );
+    let err = load_scenario(&path, &["controller.smpc.v.lambda=2".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("controller.smpc.v.r") && err.contains("stability"),
+        "{err}"
+    );
+    let err = load_scenario(&path, &["controller.smpc.q.c=nan".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("controller.smpc.q.c") && err.contains("NaN"),
+        "{err}"
+    );
+}

@@ -13,6 +13,14 @@ pub enum DopriError {
         /// Time reached [s].
         t: f64,
     },
+    /// The interval runs backwards or is not finite (this integrator only steps forward).
+    #[error("dopri5: interval [{t0}, {t1}] s is not a finite forward interval")]
+    BadInterval {
+        /// Start [s].
+        t0: f64,
+        /// End [s].
+        t1: f64,
+    },
     /// Too many steps.
     #[error("dopri5: more than {max_steps} steps before t = {t} s")]
     TooManySteps {
@@ -86,6 +94,9 @@ pub fn dopri5<P: Plant>(
     rtol: f64,
     atol: f64,
 ) -> Result<P::State, DopriError> {
+    if !(t0.is_finite() && t1.is_finite() && t1 >= t0) {
+        return Err(DopriError::BadInterval { t0, t1 });
+    }
     let max_steps = 10_000_000;
     let mut t = t0;
     let mut x = *x0;

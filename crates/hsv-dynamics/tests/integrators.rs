@@ -161,9 +161,8 @@ fn dopri5_blow_up_is_an_error() {
 }
 
 /// Integrating backwards (t1 < t0) must either integrate (x(0) = e¹ for ẋ = −x from x(1) = 1) or
-/// report an error; `dopri5` returns `Ok(x0)` unchanged because its loop is `while t < t1`.
+/// report an error (it reports `DopriError::BadInterval`).
 #[test]
-#[ignore = "bug: dopri5 with t1 < t0 returns Ok(x0) unchanged (loop `while t < t1` never runs) instead of integrating backwards or returning an error"]
 fn dopri5_backward_interval_integrates_or_errs() {
     let r = dopri5(&Decay { lambda: 1.0 }, 1.0, &[1.0], &(), 0.0, 1e-10, 1e-12);
     if let Ok(x) = r {

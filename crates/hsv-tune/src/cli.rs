@@ -1,0 +1,272 @@
+//! Command-line arguments and entry points of `hsv tune` and `hsv sweep` (the `hsv` binary of
+//! `hsv-cli` mounts them as subcommands; this crate's `hsv-tune` binary does too).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+
+use crate::sample::SearchMethod;
+use crate::space::{GridSpec, ParamSpec};
+use crate::study::{Evaluation, stderr_is_terminal};
+use crate::sweep::{SweepOptions, SweepRecord, sweep_with};
+use crate::tune::{TuneOptions, tune_with, write_tuned_scenario};
+
+/// Arguments of `hsv tune`.
+#[derive(Debug, Clone, Args)]
+pub struct TuneArgs {
+    /// Scenario file.
+    pub scenario: PathBuf,
+    /// A dimension of the search box, e.g. --param controller.smpc.h.t-s=2:30:log (repeatable).
+    #[arg(long = "param", value_name = "KEY=LO:HI[:log]", required = true, value_parser = parse_param)]
+    pub params: Vec<ParamSpec>,
+    /// Number of candidates, all evaluated.
+    #[arg(long, default_value_t = 64)]
+    pub budget: usize,
+    /// Candidate placement.
+    #[arg(long, value_enum, default_value_t = SearchMethod::LatinHypercube)]
+    pub method: SearchMethod,
+    /// Seed of the candidate generator.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Threads (default: available parallelism); the result does not depend on it.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Override a scenario key for every candidate, e.g. --set run.t-final-s=60 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Tuned scenario to write (default: results/tune/STEM.tuned.toml, STEM the scenario file
+    /// stem); the search record goes beside it with extension .search.csv.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Rows of the table of best candidates.
+    #[arg(long, default_value_t = 5)]
+    pub show: usize,
+}
+
+/// Arguments of `hsv sweep`.
+#[derive(Debug, Clone, Args)]
+pub struct SweepArgs {
+    /// Scenario file.
+    pub scenario: PathBuf,
+    /// A grid axis, n evenly spaced values from a to b, e.g. --param controller.smpc.h.t-s=2:10:9
+    /// (once or twice).
+    #[arg(long = "param", value_name = "KEY=A:B:N", required = true, value_parser = parse_grid)]
+    pub params: Vec<GridSpec>,
+    /// Threads (default: available parallelism); the result does not depend on it.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Override a scenario key for every point (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// CSV to write (default: results/sweep/STEM.KEYS.csv, STEM the scenario file stem, KEYS the
+    /// last two segments of each key).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+fn parse_param(s: &str) -> Result<ParamSpec, crate::TuneError> {
+    ParamSpec::parse(s)
+}
+
+fn parse_grid(s: &str) -> Result<GridSpec, crate::TuneError> {
+    GridSpec::parse(s)
+}
+
+fn jobs(j: Option<usize>) -> usize {
+    j.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+fn stem(p: &Path) -> String {
+    p.file_stem()
+        .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned())
+}
+
+/// The last two segments of a key (`controller.smpc.h.t-s` → `h.t-s`), for narrow tables.
+pub fn short_key(key: &str) -> String {
+    let parts: Vec<&str> = key.split('.').collect();
+    parts[parts.len().saturating_sub(2)..].join(".")
+}
+
+fn ended(e: &Evaluation) -> String {
+    if e.outcome.completed() {
+        "completed".to_string()
+    } else {
+        format!("{}@{:.1}s", e.outcome.termination, e.outcome.t_end_s)
+    }
+}
+
+/// A table of evaluations: index, cost, termination, RMSE e_V, e_h, RMS s_h, saturation, values.
+pub fn evaluation_table(keys: &[String], rows: &[&Evaluation], rank: bool) -> String {
+    let mut s = String::new();
+    let widths: Vec<usize> = keys.iter().map(|k| short_key(k).len().max(10)).collect();
+    let ended_width = rows
+        .iter()
+        .map(|e| ended(e).len())
+        .max()
+        .unwrap_or(0)
+        .max(9);
+    if rank {
+        s.push_str(&format!("{:>4} ", "rank"));
+    }
+    s.push_str(&format!(
+        "{:>5} {:>12} {:<ew$} {:>12} {:>11} {:>11} {:>7} {:>7}",
+        "cand",
+        "cost J",
+        "ended",
+        "rmse_eV",
+        "rmse_eh",
+        "rms_sh",
+        "sat_phi",
+        "sat_de",
+        ew = ended_width
+    ));
+    for (k, w) in keys.iter().zip(&widths) {
+        s.push_str(&format!(" {:>w$}", short_key(k)));
+    }
+    s.push('\n');
+    for (r, e) in rows.iter().enumerate() {
+        if rank {
+            s.push_str(&format!("{:>4} ", r + 1));
+        }
+        let (ev, eh, sh, sp, sd) = match &e.outcome.metrics {
+            Some(m) => (
+                m.rmse_e_v_ft_s,
+                m.rmse_e_h_ft,
+                m.rms_s_h_ft,
+                m.phi_saturated_fraction,
+                m.delta_e_saturated_fraction,
+            ),
+            None => (f64::NAN, f64::NAN, f64::NAN, f64::NAN, f64::NAN),
+        };
+        let cost = if e.cost.total.abs() < 1e5 {
+            format!("{:.5}", e.cost.total)
+        } else {
+            format!("{:.5e}", e.cost.total)
+        };
+        s.push_str(&format!(
+            "{:>5} {:>12} {:<ew$} {:>12.4e} {:>11.4e} {:>11.4e} {:>6.2}% {:>6.2}%",
+            e.index,
+            cost,
+            ended(e),
+            ev,
+            eh,
+            sh,
+            100.0 * sp,
+            100.0 * sd,
+            ew = ended_width
+        ));
+        for (x, w) in e.values.iter().zip(&widths) {
+            s.push_str(&format!(" {:>w$.5}", x));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// `hsv tune`: search, print the best candidates, write the tuned scenario and the search record.
+///
+/// Exit code 0 when the best candidate completed the run, 1 when none did (the record is written
+/// anyway; the tuned scenario is not).
+pub fn tune_cmd(args: TuneArgs) -> Result<ExitCode> {
+    let options = TuneOptions {
+        budget: args.budget,
+        seed: args.seed,
+        method: args.method,
+        jobs: jobs(args.jobs),
+        progress: stderr_is_terminal(),
+        ..TuneOptions::default()
+    };
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("results/tune").join(format!("{}.tuned.toml", stem(&args.scenario)))
+    });
+    let started = std::time::Instant::now();
+    let record = tune_with(&args.scenario, &args.overrides, &args.params, &options)
+        .with_context(|| format!("tuning {}", args.scenario.display()))?;
+    let wall = started.elapsed().as_secs_f64();
+    let keys: Vec<String> = args.params.iter().map(|p| p.key.clone()).collect();
+    println!(
+        "tuned {} with {} {} candidates (seed {}, {} threads) in {:.1} s: {} completed",
+        args.scenario.display(),
+        record.budget,
+        record.method,
+        record.seed,
+        options.jobs,
+        wall,
+        record.completed()
+    );
+    println!("cost: {}", record.weights.describe());
+    let ranked = record.ranked();
+    let shown: Vec<&Evaluation> = ranked.iter().take(args.show).copied().collect();
+    print!("{}", evaluation_table(&keys, &shown, true));
+    let best = record.best();
+    if !best.outcome.completed() {
+        let csv = crate::tune::search_csv_path(&out);
+        record.to_csv(&csv)?;
+        println!(
+            "no candidate completed the run (best: {}); search record: {}",
+            best.outcome.reason,
+            csv.display()
+        );
+        println!("no tuned scenario written");
+        return Ok(ExitCode::from(1));
+    }
+    let files = write_tuned_scenario(&args.scenario, &out, &record.best_values(), &record)
+        .with_context(|| format!("writing {}", out.display()))?;
+    println!("best values:");
+    for (k, x) in record.best_values() {
+        println!("  {k} = {x}");
+    }
+    println!("tuned scenario  {}", files.scenario.display());
+    println!("search record   {}", files.search_csv.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `hsv sweep`: evaluate a grid, print its metrics table, write a CSV. Exit code 0.
+pub fn sweep_cmd(args: SweepArgs) -> Result<ExitCode> {
+    if args.params.len() > 2 {
+        bail!(
+            "a sweep takes one or two --param KEY=a:b:n, found {}",
+            args.params.len()
+        );
+    }
+    let options = SweepOptions {
+        jobs: jobs(args.jobs),
+        progress: stderr_is_terminal(),
+        ..SweepOptions::default()
+    };
+    let record: SweepRecord = sweep_with(&args.scenario, &args.overrides, &args.params, &options)
+        .with_context(|| format!("sweeping {}", args.scenario.display()))?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        let tail: Vec<String> = args.params.iter().map(|g| short_key(&g.key)).collect();
+        PathBuf::from("results/sweep").join(format!(
+            "{}.{}.csv",
+            stem(&args.scenario),
+            tail.join("__")
+        ))
+    });
+    let keys: Vec<String> = args.params.iter().map(|g| g.key.clone()).collect();
+    let rows: Vec<&Evaluation> = record.points.iter().collect();
+    println!(
+        "swept {} over {} points ({}), {} completed",
+        args.scenario.display(),
+        record.points.len(),
+        args.params
+            .iter()
+            .map(|g| g.to_string())
+            .collect::<Vec<_>>()
+            .join(" × "),
+        record
+            .points
+            .iter()
+            .filter(|e| e.outcome.completed())
+            .count()
+    );
+    print!("{}", evaluation_table(&keys, &rows, false));
+    record
+        .to_csv(&out)
+        .with_context(|| format!("writing {}", out.display()))?;
+    println!("sweep record    {}", out.display());
+    Ok(ExitCode::SUCCESS)
+}

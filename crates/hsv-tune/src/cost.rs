@@ -1,0 +1,176 @@
+//! The one cost every method, controller and study of this crate is judged by.
+//!
+//! For a run that completes with finite metrics:
+//!
+//! ```text
+//! J = rmse_e_V / e_V,ref + rmse_e_h / e_h,ref + w_sat · (sat_φ + sat_δe)
+//! ```
+//!
+//! - rmse_e_V \[ft/s\], rmse_e_h \[ft\]: RMSE of the tracking errors over every plant step
+//!   (`Metrics::rmse_e_v_ft_s`, `rmse_e_h_ft`; spec `fahv-model.md` §6.1);
+//! - e_V,ref = 0.0048 ft/s and e_h,ref = 0.5751 ft: the paper's Table 4 SMPC figures for Case 1, used
+//!   only as normalisers so that one unit of J is "one paper-SMPC worth" of error in either loop
+//!   (they are not targets, and our vehicle data differ from the paper's);
+//! - sat_φ, sat_δe ∈ [0, 1]: fraction of control steps in which the command was clipped
+//!   (`Metrics::phi.saturated_fraction`, `delta_e_deg.saturated_fraction`), weighted w_sat = 10, so a
+//!   controller that sits on its limits 10 % of the time pays as much as one paper-SMPC of error.
+//!
+//! A run that does not complete (it left the envelope, or a state or command stopped being finite), a
+//! candidate the scenario validation rejects (it never starts), and a completed run with a non-finite
+//! metric all cost
+//!
+//! ```text
+//! J_fail = F + F_span · (1 − t_end / t_final)
+//! ```
+//!
+//! with F = 1e6 and F_span = 1e6: larger than any completed run, and smaller the longer the run
+//! survived, so a search can climb out of an unstable region. A rejected candidate has t_end = 0
+//! (J = 2e6); a completed run with non-finite metrics has t_end = t_final (J = 1e6).
+//!
+//! All constants are the fields of [`CostWeights`] with these defaults.
+
+use serde::Serialize;
+
+use hsv_scenario::Metrics;
+
+/// The constants of the cost (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CostWeights {
+    /// Normaliser of rmse_e_V \[ft/s\] (default 0.0048, paper Table 4 SMPC).
+    pub e_v_ref_ft_s: f64,
+    /// Normaliser of rmse_e_h \[ft\] (default 0.5751, paper Table 4 SMPC).
+    pub e_h_ref_ft: f64,
+    /// Weight of the summed saturated fractions of φ and δe \[-\] (default 10).
+    pub w_sat: f64,
+    /// Cost of any failed or rejected candidate, F (default 1e6).
+    pub failure: f64,
+    /// Extra failure cost for dying at t = 0, F_span, scaled by the fraction of the run not survived
+    /// (default 1e6).
+    pub failure_span: f64,
+}
+
+impl Default for CostWeights {
+    fn default() -> Self {
+        CostWeights {
+            e_v_ref_ft_s: 0.0048,
+            e_h_ref_ft: 0.5751,
+            w_sat: 10.0,
+            failure: 1e6,
+            failure_span: 1e6,
+        }
+    }
+}
+
+impl CostWeights {
+    /// The cost definition in one line, with these constants (for headers and reports).
+    pub fn describe(&self) -> String {
+        format!(
+            "J = rmse_e_v/{} ft/s + rmse_e_h/{} ft + {}*(phi_saturated_fraction + delta_e_saturated_fraction); \
+             a run that fails, is rejected or has a non-finite metric: J = {:e} + {:e}*(1 - t_end/t_final)",
+            self.e_v_ref_ft_s, self.e_h_ref_ft, self.w_sat, self.failure, self.failure_span
+        )
+    }
+
+    /// The cost of one evaluated candidate.
+    pub fn cost(&self, outcome: &Outcome) -> Cost {
+        let m = outcome.metrics.as_ref();
+        let velocity = m.map_or(f64::NAN, |m| m.rmse_e_v_ft_s / self.e_v_ref_ft_s);
+        let altitude = m.map_or(f64::NAN, |m| m.rmse_e_h_ft / self.e_h_ref_ft);
+        let saturation = m.map_or(f64::NAN, |m| {
+            self.w_sat * (m.phi_saturated_fraction + m.delta_e_saturated_fraction)
+        });
+        let tracking = velocity + altitude + saturation;
+        if outcome.completed() && tracking.is_finite() {
+            return Cost {
+                total: tracking,
+                velocity,
+                altitude,
+                saturation,
+                failed: false,
+            };
+        }
+        let survived = if outcome.t_final_s > 0.0 && outcome.t_end_s.is_finite() {
+            (outcome.t_end_s / outcome.t_final_s).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        Cost {
+            total: self.failure + self.failure_span * (1.0 - survived),
+            velocity,
+            altitude,
+            saturation,
+            failed: true,
+        }
+    }
+}
+
+/// A candidate's cost and its terms.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Cost {
+    /// J (module docs).
+    pub total: f64,
+    /// rmse_e_V / e_V,ref (over the part of the run that was simulated; NaN when it never ran).
+    pub velocity: f64,
+    /// rmse_e_h / e_h,ref (idem).
+    pub altitude: f64,
+    /// w_sat · (sat_φ + sat_δe) (idem).
+    pub saturation: f64,
+    /// Whether `total` is the failure cost.
+    pub failed: bool,
+}
+
+/// The metrics a study keeps of a run (a subset of [`hsv_scenario::Metrics`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MetricsSummary {
+    /// RMSE of e_V \[ft/s\].
+    pub rmse_e_v_ft_s: f64,
+    /// RMSE of e_h \[ft\].
+    pub rmse_e_h_ft: f64,
+    /// RMS of s_h \[ft\].
+    pub rms_s_h_ft: f64,
+    /// max |e_V| \[ft/s\].
+    pub max_abs_e_v_ft_s: f64,
+    /// max |e_h| \[ft\].
+    pub max_abs_e_h_ft: f64,
+    /// Fraction of control steps with φ clipped \[-\].
+    pub phi_saturated_fraction: f64,
+    /// Fraction of control steps with δe clipped \[-\].
+    pub delta_e_saturated_fraction: f64,
+}
+
+impl From<&Metrics> for MetricsSummary {
+    fn from(m: &Metrics) -> Self {
+        MetricsSummary {
+            rmse_e_v_ft_s: m.rmse_e_v_ft_s,
+            rmse_e_h_ft: m.rmse_e_h_ft,
+            rms_s_h_ft: m.rms_s_h_ft,
+            max_abs_e_v_ft_s: m.max_abs_e_v_ft_s,
+            max_abs_e_h_ft: m.max_abs_e_h_ft,
+            phi_saturated_fraction: m.phi.saturated_fraction,
+            delta_e_saturated_fraction: m.delta_e_deg.saturated_fraction,
+        }
+    }
+}
+
+/// How one candidate's run went.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Outcome {
+    /// `completed`, `envelope`, `non-finite` (the runner's termination kinds) or `invalid` (the
+    /// scenario validation or the controller rejected the candidate; it never ran).
+    pub termination: String,
+    /// Human-readable reason.
+    pub reason: String,
+    /// Time the run ended \[s\] (0 when it never ran).
+    pub t_end_s: f64,
+    /// Duration asked for \[s\] (0 when unknown).
+    pub t_final_s: f64,
+    /// Metrics over the simulated part of the run (`None` when it never ran).
+    pub metrics: Option<MetricsSummary>,
+}
+
+impl Outcome {
+    /// Whether the run reached t-final.
+    pub fn completed(&self) -> bool {
+        self.termination == "completed"
+    }
+}

@@ -1,0 +1,57 @@
+//! Fair automatic tuning and parameter studies of hsv scenarios.
+//!
+//! "Fair" means: every controller and every method is judged by the **same cost** ([`cost`]), with
+//! the **same fixed budget** of N evaluations, all **sampled up front** from a seeded generator
+//! ([`sample`]), so a study is reproducible bit for bit from (scenario, `--set` overrides, search box,
+//! method, N, seed) and independent of the number of threads (`jobs`). There is no local refinement
+//! or early stopping that could favour one controller's landscape over another's.
+//!
+//! # The cost
+//!
+//! ```text
+//! J = rmse_e_V / e_V,ref + rmse_e_h / e_h,ref + w_sat · (sat_φ + sat_δe)
+//! ```
+//!
+//! with e_V,ref = 0.0048 ft/s and e_h,ref = 0.5751 ft (the paper's Table 4 SMPC figures for Case 1,
+//! used only as normalisers), w_sat = 10 and sat_* the fraction of control steps with that input
+//! clipped. A run that does not complete, a candidate the scenario validation rejects and a run with
+//! a non-finite metric cost J = 1e6 + 1e6·(1 − t_end/t_final): above every completed run, and lower
+//! the longer the run survived. The constants are the fields of [`CostWeights`].
+//!
+//! # Pieces
+//!
+//! - [`ParamSpec`] (`KEY=lo:hi[:log]`): a dimension of a search box; [`GridSpec`] (`KEY=a:b:n`): an
+//!   axis of a sweep. Keys are dotted scenario keys as `--set` takes them (`controller.smpc.h.t-s`).
+//! - [`tune()`] / [`tune_with`] → [`TuneRecord`] (every candidate, its metrics, cost and termination,
+//!   and the best); [`write_tuned_scenario`] writes the tuned scenario file and the `.search.csv`.
+//! - [`sweep()`] / [`sweep_with`] → [`SweepRecord`] on a one- or two-axis grid, [`SweepRecord::to_csv`].
+//! - [`TuneArgs`] / [`tune_cmd`], [`SweepArgs`] / [`sweep_cmd`]: the `hsv tune` and `hsv sweep`
+//!   subcommands.
+//!
+//! Gains of this vehicle have a narrow stable region (spec `fahv-model.md` §7: the h and γ loops
+//! must stay slow); most of a wide box diverges, which is why failed candidates are cheap to
+//! evaluate (they stop at the envelope) and ranked by how long they survived.
+//!
+//! Architecture: this crate sits above `hsv-scenario` and, like it, may use files and threads
+//! (a local rayon pool per study, never the global one).
+
+pub mod cli;
+pub mod cost;
+pub mod error;
+pub mod sample;
+pub mod space;
+pub mod study;
+pub mod sweep;
+pub mod tune;
+mod write;
+
+pub use cli::{SweepArgs, TuneArgs, sweep_cmd, tune_cmd};
+pub use cost::{Cost, CostWeights, MetricsSummary, Outcome};
+pub use error::TuneError;
+pub use sample::{SearchMethod, candidates, sample_unit};
+pub use space::{GridSpec, ParamSpec};
+pub use study::Evaluation;
+pub use sweep::{SweepOptions, SweepRecord, grid_points, sweep, sweep_with};
+pub use tune::{
+    TuneOptions, TuneRecord, TunedFiles, search_csv_path, tune, tune_with, write_tuned_scenario,
+};

@@ -1,0 +1,252 @@
+//! Search boxes (`KEY=lo:hi[:log]`) and sweep grids (`KEY=a:b:n`).
+//!
+//! Keys are the dotted kebab-case keys of the scenario file, exactly as `--set` takes them
+//! (`controller.smpc.h.t-s`). A search box is a `&[ParamSpec]`; a sweep grid is one or two
+//! [`GridSpec`]s.
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::Serialize;
+
+use crate::error::TuneError;
+
+/// One dimension of a search box: a scenario key and the interval its value is drawn from.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParamSpec {
+    /// Dotted scenario key, e.g. `controller.smpc.h.t-s`.
+    pub key: String,
+    /// Lower end of the interval (inclusive).
+    pub lo: f64,
+    /// Upper end of the interval (inclusive), > `lo`.
+    pub hi: f64,
+    /// Sample uniformly in ln(value) instead of in the value (needs `lo > 0`).
+    pub log: bool,
+}
+
+impl ParamSpec {
+    /// Parses `KEY=lo:hi` or `KEY=lo:hi:log` (`KEY=lo:hi:lin` is accepted as the explicit linear form).
+    pub fn parse(spec: &str) -> Result<Self, TuneError> {
+        let err = |reason: String| TuneError::ParamSpec {
+            spec: spec.to_string(),
+            reason,
+        };
+        let (key, range) = split_key(spec).map_err(err)?;
+        let parts: Vec<&str> = range.split(':').map(str::trim).collect();
+        let log = match parts.len() {
+            2 => false,
+            3 => match parts[2] {
+                "log" => true,
+                "lin" | "linear" => false,
+                other => return Err(err(format!("expected `log` after lo:hi, found `{other}`"))),
+            },
+            _ => {
+                return Err(err(
+                    "expected KEY=lo:hi or KEY=lo:hi:log (e.g. controller.smpc.h.t-s=2:30:log)"
+                        .into(),
+                ));
+            }
+        };
+        let lo = number(parts[0], "lo").map_err(err)?;
+        let hi = number(parts[1], "hi").map_err(err)?;
+        if lo >= hi {
+            return Err(err(format!("expected lo < hi, found lo = {lo}, hi = {hi}")));
+        }
+        if log && lo <= 0.0 {
+            return Err(err(format!("a log range needs lo > 0, found lo = {lo}")));
+        }
+        Ok(ParamSpec { key, lo, hi, log })
+    }
+
+    /// The value at unit coordinate `u` ∈ [0, 1]: lo + u·(hi − lo), or lo·(hi/lo)^u for a log range;
+    /// clamped into [lo, hi] against rounding.
+    pub fn at_unit(&self, u: f64) -> f64 {
+        let x = if self.log {
+            (self.lo.ln() + u * (self.hi.ln() - self.lo.ln())).exp()
+        } else {
+            self.lo + u * (self.hi - self.lo)
+        };
+        x.clamp(self.lo, self.hi)
+    }
+
+    /// The unit coordinate of `x` (the inverse of [`ParamSpec::at_unit`], not clamped).
+    pub fn to_unit(&self, x: f64) -> f64 {
+        if self.log {
+            (x.ln() - self.lo.ln()) / (self.hi.ln() - self.lo.ln())
+        } else {
+            (x - self.lo) / (self.hi - self.lo)
+        }
+    }
+
+    /// Whether `x` lies in [lo, hi].
+    pub fn contains(&self, x: f64) -> bool {
+        x >= self.lo && x <= self.hi
+    }
+}
+
+impl FromStr for ParamSpec {
+    type Err = TuneError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        ParamSpec::parse(s)
+    }
+}
+
+impl fmt::Display for ParamSpec {
+    /// The canonical spec string, `KEY=lo:hi` or `KEY=lo:hi:log`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}={}:{}", self.key, self.lo, self.hi)?;
+        if self.log {
+            write!(f, ":log")?;
+        }
+        Ok(())
+    }
+}
+
+/// One axis of a sweep grid: `n` points evenly spaced from `a` to `b` (both included).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GridSpec {
+    /// Dotted scenario key.
+    pub key: String,
+    /// First value.
+    pub a: f64,
+    /// Last value (may be below `a`: the grid then runs downward).
+    pub b: f64,
+    /// Number of points, ≥ 1 (1 gives the single point `a`).
+    pub n: usize,
+}
+
+impl GridSpec {
+    /// Parses `KEY=a:b:n`.
+    pub fn parse(spec: &str) -> Result<Self, TuneError> {
+        let err = |reason: String| TuneError::GridSpec {
+            spec: spec.to_string(),
+            reason,
+        };
+        let (key, range) = split_key(spec).map_err(err)?;
+        let parts: Vec<&str> = range.split(':').map(str::trim).collect();
+        if parts.len() != 3 {
+            return Err(err(
+                "expected KEY=a:b:n (e.g. controller.smpc.h.t-s=2:10:9)".into(),
+            ));
+        }
+        let a = number(parts[0], "a").map_err(err)?;
+        let b = number(parts[1], "b").map_err(err)?;
+        let n: usize = parts[2].parse().map_err(|_| {
+            err(format!(
+                "expected a whole number of points n >= 1, found `{}`",
+                parts[2]
+            ))
+        })?;
+        if n == 0 {
+            return Err(err(
+                "expected a whole number of points n >= 1, found 0".into()
+            ));
+        }
+        if n > 100_000 {
+            return Err(err(format!("expected at most 100000 points, found {n}")));
+        }
+        Ok(GridSpec { key, a, b, n })
+    }
+
+    /// The grid's values, `a` first and exactly `b` last.
+    pub fn values(&self) -> Vec<f64> {
+        if self.n == 1 {
+            return vec![self.a];
+        }
+        let last = (self.n - 1) as f64;
+        (0..self.n)
+            .map(|i| {
+                if i + 1 == self.n {
+                    self.b
+                } else {
+                    self.a + (self.b - self.a) * (i as f64 / last)
+                }
+            })
+            .collect()
+    }
+}
+
+impl FromStr for GridSpec {
+    type Err = TuneError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        GridSpec::parse(s)
+    }
+}
+
+impl fmt::Display for GridSpec {
+    /// The canonical spec string `KEY=a:b:n`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}={}:{}:{}", self.key, self.a, self.b, self.n)
+    }
+}
+
+/// Splits `KEY=rest` and checks the key's shape.
+fn split_key(spec: &str) -> Result<(String, &str), String> {
+    let (key, rest) = spec
+        .split_once('=')
+        .ok_or_else(|| "expected KEY=..., found no `=`".to_string())?;
+    let key = key.trim();
+    if key.is_empty() {
+        return Err("empty key before `=`".into());
+    }
+    if key.split('.').any(|p| p.is_empty()) {
+        return Err(format!("key `{key}` has an empty segment"));
+    }
+    if let Some(c) = key
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.')))
+    {
+        return Err(format!(
+            "key `{key}` contains `{c}`: expected a dotted scenario key like controller.smpc.h.t-s"
+        ));
+    }
+    Ok((key.to_string(), rest))
+}
+
+fn number(s: &str, what: &str) -> Result<f64, String> {
+    let x: f64 = s
+        .parse()
+        .map_err(|_| format!("expected a number for {what}, found `{s}`"))?;
+    if !x.is_finite() {
+        return Err(format!("expected a finite number for {what}, found `{s}`"));
+    }
+    Ok(x)
+}
+
+/// A value as TOML text that parses back to the same number and type: floats in Rust's shortest
+/// round-trip form with a decimal point or exponent (`10.0`, `0.2`, `1e-7`), integers as integers.
+pub(crate) fn toml_number(x: f64, integer: bool) -> String {
+    if integer {
+        format!("{}", x.round() as i64)
+    } else {
+        // `{:?}` of a finite f64 always has a `.` or an `e`, which TOML reads as a float
+        format!("{x:?}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn float_text_round_trips_as_float() {
+        for x in [10.0, 0.2, 1e-7, 1.5e20, -0.5, 123456.789] {
+            let text = toml_number(x, false);
+            let t: toml::Table = toml::from_str(&format!("x = {text}")).unwrap();
+            let back = t["x"].as_float().unwrap();
+            assert_eq!(back.to_bits(), x.to_bits(), "{text}");
+        }
+        assert_eq!(toml_number(3.4, true), "3");
+    }
+
+    #[test]
+    fn grid_values_are_exact_at_the_ends() {
+        let g = GridSpec::parse("k=0.1:0.7:4").unwrap();
+        let v = g.values();
+        assert_eq!(v.len(), 4);
+        assert_eq!(v[0].to_bits(), 0.1f64.to_bits());
+        assert_eq!(v[3].to_bits(), 0.7f64.to_bits());
+        assert!((v[1] - 0.3).abs() < 1e-15);
+        assert_eq!(GridSpec::parse("k=2:5:1").unwrap().values().len(), 1);
+    }
+}

@@ -1,0 +1,213 @@
+//! The part shared by searches and sweeps: a scenario prepared once, one evaluation per point, and the
+//! parallel map that evaluates a list of points in order.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use hsv_scenario::file::apply_overrides;
+use hsv_scenario::{LoadError, parse_scenario};
+
+use crate::cost::{Cost, CostWeights, MetricsSummary, Outcome};
+use crate::error::{Result, TuneError};
+use crate::space::toml_number;
+
+/// One evaluated point of a search or a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Evaluation {
+    /// Position in the candidate (or grid) order.
+    pub index: usize,
+    /// The value of each key, in the order of the search box (or grid).
+    pub values: Vec<f64>,
+    /// How the run went.
+    pub outcome: Outcome,
+    /// Its cost.
+    pub cost: Cost,
+}
+
+/// Whether stderr is a terminal (progress bars are drawn only then).
+pub fn stderr_is_terminal() -> bool {
+    std::io::stderr().is_terminal()
+}
+
+/// A scenario read once: its text, and the types of the values at the study's keys.
+pub(crate) struct Study {
+    path: PathBuf,
+    text: String,
+    base_overrides: Vec<String>,
+    keys: Vec<String>,
+    /// Per key: the scenario holds an integer there (written back as an integer).
+    integer: Vec<bool>,
+    weights: CostWeights,
+}
+
+impl Study {
+    /// Reads the scenario and checks that `keys` (set to `probe`) and `base_overrides` are scenario
+    /// keys: a structural problem (unknown key, wrong type, unreadable file) is an error, a value the
+    /// validation rejects is not (such candidates get the failure cost).
+    pub(crate) fn new(
+        path: &Path,
+        base_overrides: &[String],
+        keys: Vec<String>,
+        probe: &[f64],
+        weights: CostWeights,
+    ) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| TuneError::io(path, e))?;
+        let mut seen = std::collections::BTreeSet::new();
+        for k in &keys {
+            if !seen.insert(k.as_str()) {
+                return Err(TuneError::Study(format!("key `{k}` appears twice")));
+            }
+        }
+        let mut doc: toml::Table = toml::from_str(&text).map_err(|e| TuneError::Toml {
+            path: path.to_path_buf(),
+            message: e.message().trim().to_string(),
+        })?;
+        apply_overrides(&mut doc, base_overrides).map_err(TuneError::Study)?;
+        let integer = keys
+            .iter()
+            .map(|k| matches!(lookup(&doc, k), Some(toml::Value::Integer(_))))
+            .collect();
+        let study = Study {
+            path: path.to_path_buf(),
+            text,
+            base_overrides: base_overrides.to_vec(),
+            keys,
+            integer,
+            weights,
+        };
+        match parse_scenario(&study.text, path, &study.overrides(probe)) {
+            Ok(_) => {}
+            Err(e @ LoadError::Io { .. }) => return Err(e.into()),
+            Err(e)
+                if e.problems()
+                    .iter()
+                    .any(|p| p.key.is_empty() || p.key == "vehicle") =>
+            {
+                return Err(e.into());
+            }
+            Err(_) => {}
+        }
+        Ok(study)
+    }
+
+    /// The `--set` overrides of one point: the base overrides, then one per key.
+    pub(crate) fn overrides(&self, values: &[f64]) -> Vec<String> {
+        let mut o = self.base_overrides.clone();
+        for ((k, &x), &int) in self.keys.iter().zip(values).zip(&self.integer) {
+            o.push(format!("{k}={}", toml_number(x, int)));
+        }
+        o
+    }
+
+    /// Loads, runs and scores one point. Never fails: a rejected candidate is an `invalid` outcome.
+    pub(crate) fn evaluate(&self, index: usize, values: &[f64]) -> Evaluation {
+        let values: Vec<f64> = values
+            .iter()
+            .zip(&self.integer)
+            .map(|(&x, &int)| if int { x.round() } else { x })
+            .collect();
+        let outcome = match parse_scenario(&self.text, &self.path, &self.overrides(&values)) {
+            Err(e) => Outcome {
+                termination: "invalid".into(),
+                reason: one_line(&e.to_string()),
+                t_end_s: 0.0,
+                t_final_s: 0.0,
+                metrics: None,
+            },
+            Ok(settings) => match hsv_scenario::run(&settings) {
+                Err(e) => Outcome {
+                    termination: "invalid".into(),
+                    reason: one_line(&e.to_string()),
+                    t_end_s: 0.0,
+                    t_final_s: settings.t_final,
+                    metrics: None,
+                },
+                Ok(out) => Outcome {
+                    termination: out.termination.kind().into(),
+                    reason: out.termination.reason(),
+                    t_end_s: out.termination.time(settings.t_final),
+                    t_final_s: settings.t_final,
+                    metrics: Some(MetricsSummary::from(&out.metrics)),
+                },
+            },
+        };
+        let cost = self.weights.cost(&outcome);
+        Evaluation {
+            index,
+            values,
+            outcome,
+            cost,
+        }
+    }
+
+    /// Evaluates every point on a pool of `jobs` threads; results in the order of `points`.
+    pub(crate) fn evaluate_all(
+        &self,
+        points: &[Vec<f64>],
+        jobs: usize,
+        progress: bool,
+        label: &str,
+    ) -> Result<Vec<Evaluation>> {
+        if jobs == 0 {
+            return Err(TuneError::Study("jobs must be at least 1".into()));
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .build()
+            .map_err(|e| TuneError::ThreadPool {
+                jobs,
+                reason: e.to_string(),
+            })?;
+        let bar = if progress {
+            let style = ProgressStyle::with_template(
+                "{prefix} [{bar:30}] {pos}/{len} {elapsed_precise} eta {eta} {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> ");
+            ProgressBar::new(points.len() as u64)
+                .with_style(style)
+                .with_prefix(label.to_string())
+        } else {
+            ProgressBar::hidden()
+        };
+        let best = Mutex::new(f64::INFINITY);
+        let results = pool.install(|| {
+            points
+                .par_iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let e = self.evaluate(i, p);
+                    if let Ok(mut b) = best.lock() {
+                        if e.cost.total < *b {
+                            *b = e.cost.total;
+                            bar.set_message(format!("best J = {:.4}", e.cost.total));
+                        }
+                    }
+                    bar.inc(1);
+                    e
+                })
+                .collect::<Vec<_>>()
+        });
+        bar.finish_and_clear();
+        Ok(results)
+    }
+}
+
+/// The value at a dotted key of a TOML table.
+pub(crate) fn lookup<'a>(doc: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
+    let mut parts = key.split('.');
+    let mut v = doc.get(parts.next()?)?;
+    for p in parts {
+        v = v.as_table()?.get(p)?;
+    }
+    Some(v)
+}
+
+fn one_line(s: &str) -> String {
+    s.lines().map(str::trim).collect::<Vec<_>>().join("; ")
+}

@@ -5,6 +5,7 @@
 //! - `hsv trim --vehicle FILE --velocity V --altitude H [--json]` — level-cruise trim (spec §3).
 //! - `hsv linearize --vehicle FILE --velocity V --altitude H [--at-trim | --state … --input …] [--json]`
 //!   — A, B, eigenvalues and the SISO zeros δe→h, φ→V.
+//! - `hsv tune SCENARIO --param KEY=lo:hi[:log]… --budget N` and `hsv sweep SCENARIO --param KEY=a:b:n`.
 
 mod linear;
 mod plots;
@@ -33,6 +34,10 @@ enum Command {
     Trim(linear::TrimArgs),
     /// Linearize the vehicle: A, B, eigenvalues, SISO zeros.
     Linearize(linear::LinearizeArgs),
+    /// Tune gains by a seeded random / Latin-hypercube search with one cost for every method.
+    Tune(hsv_tune::TuneArgs),
+    /// Run a one- or two-parameter grid and tabulate the metrics.
+    Sweep(hsv_tune::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -41,6 +46,8 @@ fn main() -> ExitCode {
         Command::Sim(a) => sim::run(a),
         Command::Trim(a) => linear::trim_cmd(a),
         Command::Linearize(a) => linear::linearize_cmd(a),
+        Command::Tune(a) => hsv_tune::tune_cmd(a),
+        Command::Sweep(a) => hsv_tune::sweep_cmd(a),
     };
     match result {
         Ok(code) => code,

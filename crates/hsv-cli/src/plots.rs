@@ -12,7 +12,7 @@ use hsv_scenario::runner::{TRACE_WIDTH, trace_columns};
 pub fn trace_table(out: &RunOutput) -> Result<Table> {
     let names = trace_columns();
     let rows = out.rows();
-    let mut cols = vec![Vec::with_capacity(rows); TRACE_WIDTH];
+    let mut cols: Vec<Vec<f64>> = (0..TRACE_WIDTH).map(|_| Vec::with_capacity(rows)).collect();
     for row in out.trace.chunks_exact(TRACE_WIDTH) {
         for (c, v) in cols.iter_mut().zip(row) {
             c.push(*v);

@@ -156,6 +156,7 @@ fn dopri5_blow_up_is_an_error() {
         Err(DopriError::StepUnderflow { t }) | Err(DopriError::TooManySteps { t, .. }) => {
             assert!(t > 0.99 && t < 1.01, "stopped at t = {t}");
         }
+        Err(e @ DopriError::BadInterval { .. }) => panic!("unexpected: {e}"),
         Ok(x) => panic!("integrated through a singularity: {x:?}"),
     }
 }

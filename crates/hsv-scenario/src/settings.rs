@@ -64,6 +64,7 @@ pub fn controller_label(c: &ControllerChoice) -> &'static str {
 
 /// Which controller runs.
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)] // one value per run; boxing buys nothing
 pub enum ControllerChoice {
     /// The paper's SMPC, with the elevator reference of f_γ.
     Smpc {

@@ -38,7 +38,11 @@ fn case1_smpc_alone_meets_the_papers_table4_and_ends_on_the_final_trim() {
     // with the gains of docs/tuning.md: 1.28 ft measured). The altitude check is the weaker claim
     // the data support: an order of magnitude below the paper's TSMC figure (19.9532 ft).
     assert!(m.rmse_e_v_ft_s <= 0.0048, "e_V rmse {}", m.rmse_e_v_ft_s);
-    assert!(m.rmse_e_h_ft <= 19.9532 / 10.0, "e_h rmse {}", m.rmse_e_h_ft);
+    assert!(
+        m.rmse_e_h_ft <= 19.9532 / 10.0,
+        "e_h rmse {}",
+        m.rmse_e_h_ft
+    );
     // no saturation chatter: the commands stay inside the limits
     assert!(m.phi.saturated_fraction < 1e-3 && m.delta_e_deg.saturated_fraction < 1e-3);
     // end state: the level trim at 8820 ft/s, 86000 ft (spec §7: α = 1.09004°, δe = 11.43803°,

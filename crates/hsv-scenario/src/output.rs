@@ -105,7 +105,7 @@ impl Summary {
             },
             metrics: out.metrics.clone(),
             final_state: FinalState {
-                t_s: t_end,
+                t_s: out.final_time,
                 velocity_ft_s: x[idx::V],
                 altitude_ft: x[idx::H],
                 gamma_deg: x[idx::GAMMA].to_degrees(),

@@ -125,7 +125,9 @@ impl Termination {
                 value,
                 bound,
             } => {
-                format!("{variable} = {value:.6} left the envelope (bound {bound}) at t = {t:.3} s")
+                format!(
+                    "{variable} = {value:.6} left the envelope (bound {bound:.6}) at t = {t:.3} s"
+                )
             }
         }
     }
@@ -182,6 +184,8 @@ pub struct RunOutput {
     pub termination: Termination,
     /// Last finite state.
     pub final_state: FahvState,
+    /// Time of the last finite state [s].
+    pub final_time: f64,
     /// Last applied input.
     pub final_input: Command,
     /// Plant steps taken.
@@ -350,8 +354,10 @@ pub fn run_with(
     let mut integrator = Rk4;
     controller.reset();
     let mut steps = 0;
+    let mut final_time = 0.0;
     for k in 0..=n_steps {
         let t = k as f64 * s.dt;
+        final_time = t;
         let r = reference.reference();
         if k % s.control_every == 0 && k < n_steps {
             let y = Measurement {
@@ -397,6 +403,7 @@ pub fn run_with(
         metrics: acc.finish(),
         termination,
         final_state: x,
+        final_time,
         final_input: u,
         steps,
         wall_time_s: start.elapsed().as_secs_f64(),

@@ -21,7 +21,7 @@ fn column<'a>(out: &'a RunOutput, name: &str) -> impl Iterator<Item = f64> + 'a 
 }
 
 #[test]
-fn case1_smpc_alone_meets_the_papers_table4_and_ends_on_the_final_trim() {
+fn case1_smpc_alone_meets_table4_in_velocity_and_ends_on_the_final_trim() {
     let s = case1(&[]);
     let out = run(&s).unwrap();
     let m = &out.metrics;

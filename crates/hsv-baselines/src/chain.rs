@@ -42,6 +42,8 @@ pub struct LawInput {
 
 /// The stabilising part of one channel's law.
 pub trait ChannelLaw {
+    /// The controller's label (its scenario `kind`).
+    const NAME: &'static str;
     /// The rate v(e) [unit of z per s] the error should follow (ė = v + D), for this step.
     /// Does not advance internal states (see [`ChannelLaw::advance`]).
     fn rate(&mut self, input: &LawInput) -> f64;
@@ -127,6 +129,10 @@ impl<M: ControlModel, L: ChannelLaw> Controller for Decoupled<M, L> {
     type Reference = Reference;
     type Measurement = Measurement;
     type Command = Command;
+
+    fn name(&self) -> String {
+        L::NAME.into()
+    }
 
     fn control(&mut self, dt: f64, r: &Reference, y: &Measurement) -> Command {
         let x = &y.x;

@@ -216,6 +216,7 @@ impl PpcLaw {
 }
 
 impl ChannelLaw for PpcLaw {
+    const NAME: &'static str = "ppc-bsc";
     fn rate(&mut self, i: &LawInput) -> f64 {
         let Some(p) = self.performance else {
             self.surface = i.e;

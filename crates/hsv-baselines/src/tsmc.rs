@@ -264,6 +264,7 @@ impl TsmcLaw {
 }
 
 impl ChannelLaw for TsmcLaw {
+    const NAME: &'static str = "tsmc";
     fn rate(&mut self, i: &LawInput) -> f64 {
         let s = i.e + self.sigma;
         self.surface = s;

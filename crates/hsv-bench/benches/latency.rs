@@ -1,6 +1,7 @@
 //! Criterion benchmarks (see `hsv_bench` for what is measured and `docs/performance.md` for the
 //! figures). Group `control_step`: one `Controller::control` per controller × observer row of
 //! `hsv_bench::CONTROLLERS`; group `plant`: the right-hand side and one RK4 step of the truth plant;
+//! group `engine_step`: one `hsv_sim::Simulation::step` (control + plant step) of a flying loop;
 //! group `whole_run`: `hsv_scenario::run` of a whole scenario. Every benchmark declares its number
 //! of plant/control steps as its throughput, which `cargo xtask bench` uses for the per-step cost.
 
@@ -10,6 +11,7 @@ use std::time::Duration;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use hsv_bench::{CONTROLLERS, Fixture, WHOLE_RUNS};
 use hsv_core::{Integrator, Plant, Rk4};
+use hsv_sim::NoRecorder;
 
 /// Warm-up flight before recording [s]: mid-way through the reference transition.
 const WARM_UP_S: f64 = 100.0;
@@ -80,6 +82,37 @@ fn plant(c: &mut Criterion) {
     g.finish();
 }
 
+/// One step of the engine (`hsv_sim::Simulation::step`: control, saturate, hold, metrics, RK4,
+/// envelope; a trace sample every `record_every` steps, discarded) along the scenario's flight,
+/// continued past t-final with the reference settled.
+fn engine_step(c: &mut Criterion) {
+    let mut g = c.benchmark_group("engine_step");
+    g.throughput(Throughput::Elements(1));
+    for combo in CONTROLLERS.iter().filter(|c| ENGINE_STEP.contains(&c.label)) {
+        let settings = match combo.settings() {
+            Ok(s) => s,
+            Err(note) => {
+                eprintln!("note: {note}");
+                continue;
+            }
+        };
+        let mut sim = match hsv_scenario::simulation(&settings) {
+            Ok(sim) => sim,
+            Err(e) => {
+                eprintln!("note: skipping `{}`: {e}", combo.label);
+                continue;
+            }
+        };
+        g.bench_function(combo.label, |b| {
+            b.iter(|| black_box(sim.step(&mut NoRecorder).is_some()))
+        });
+    }
+    g.finish();
+}
+
+/// The rows of `CONTROLLERS` timed as whole engine steps.
+const ENGINE_STEP: &[&str] = &["smpc", "smpc+elm-n10"];
+
 fn whole_run(c: &mut Criterion) {
     let mut g = c.benchmark_group("whole_run");
     g.sample_size(10)
@@ -111,6 +144,6 @@ criterion_group! {
     config = Criterion::default()
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3));
-    targets = control_step, plant, whole_run
+    targets = control_step, plant, engine_step, whole_run
 }
 criterion_main!(benches);

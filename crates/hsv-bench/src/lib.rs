@@ -6,7 +6,7 @@
 //! skipped with a printed note, so adding a controller is one line.
 //!
 //! A control step is timed at realistic states: [`Fixture::new`] flies the scenario's closed loop
-//! (runner pieces: reference filter of spec §6.1, saturation, RK4 plant of spec §3) for a warm-up,
+//! (the engine's one step: reference filter of spec §6.1, saturation, RK4 plant of spec §3) for a warm-up,
 //! then records a stretch of the trajectory; the bench replays the recorded (reference,
 //! measurement) pairs cyclically into the warmed controller. Until the first wrap the controller
 //! sees exactly the measurements its own closed loop produced; at each wrap (every
@@ -14,10 +14,11 @@
 
 use std::path::{Path, PathBuf};
 
-use hsv_core::{BoxedFahvController, Command, Integrator, Measurement, Reference, Rk4};
+use hsv_core::{BoxedFahvController, Command, Measurement, Reference};
 use hsv_dynamics::{FahvPlant, FahvState, rigid};
-use hsv_scenario::runner::{ReferenceFilter, initial_state};
+use hsv_scenario::runner::{self, initial_state};
 use hsv_scenario::{Settings, build_controller, load_scenario, workspace_root};
+use hsv_sim::{Recorder, Sample, SimConfig, Simulation};
 
 /// One controller × observer combination to time.
 #[derive(Debug, Clone, Copy)]
@@ -157,6 +158,31 @@ impl Combination {
     }
 }
 
+/// Keeps (reference, measurement, state) of each control step after the warm-up.
+struct Keep {
+    warm_t: f64,
+    recorded: usize,
+    /// The input applied over the last control period (what the controller measured).
+    previous: Command,
+    trajectory: Vec<(Reference, Measurement)>,
+    states: Vec<FahvState>,
+}
+
+impl Recorder<FahvState> for Keep {
+    fn record(&mut self, sample: &Sample<'_, FahvState>) {
+        if sample.t >= self.warm_t && self.states.len() < self.recorded {
+            let y = Measurement {
+                t: sample.t,
+                x: rigid(sample.x),
+                u_applied: self.previous,
+            };
+            self.trajectory.push((*sample.reference, y));
+            self.states.push(*sample.x);
+        }
+        self.previous = *sample.applied;
+    }
+}
+
 /// A warmed controller and a recorded stretch of its closed-loop trajectory.
 pub struct Fixture {
     /// The scenario.
@@ -169,60 +195,47 @@ pub struct Fixture {
     pub trajectory: Vec<(Reference, Measurement)>,
     /// Full plant state at each recorded step.
     pub states: Vec<FahvState>,
-    /// Control period [s].
+    /// Control period \[s\].
     pub control_dt: f64,
 }
 
 impl Fixture {
-    /// Flies the closed loop for `warm_up_s` [s], then records `recorded` control steps more.
+    /// Flies the closed loop (the engine's step, `hsv_sim::Simulation::step`) for `warm_up_s`
+    /// \[s\], then records `recorded` control steps more.
     pub fn new(settings: Settings, warm_up_s: f64, recorded: usize) -> Result<Self, String> {
-        let mut controller = build_controller(&settings).map_err(|e| e.to_string())?;
-        let plant = FahvPlant {
-            vehicle: settings.vehicle.clone(),
-            perturbations: settings.perturbations.clone(),
-        };
         let s = &settings;
-        let mut x = initial_state(s);
-        let mut reference = ReferenceFilter::new(
-            s.reference.omega,
-            s.reference.zeta,
-            x[0],
-            x[2],
-            s.reference.v_command,
-            s.reference.h_command,
+        let controller = build_controller(s).map_err(|e| e.to_string())?;
+        // one sample per control step, no end
+        let config = SimConfig {
+            record_every: s.control_every,
+            steps: usize::MAX / 2,
+            ..runner::config(s)
+        };
+        let mut sim = Simulation::new(
+            runner::plant(s),
+            controller,
+            runner::reference(s),
+            initial_state(s),
+            s.trim.input(),
+            config,
         );
-        let mut u = s.trim.input();
-        let control_dt = s.dt * s.control_every as f64;
-        let warm = (warm_up_s / s.dt).round() as usize;
-        let mut trajectory = Vec::with_capacity(recorded);
-        let mut states = Vec::with_capacity(recorded);
-        let mut k = 0usize;
-        while trajectory.len() < recorded {
-            let t = k as f64 * s.dt;
-            let r = reference.reference();
-            if k % s.control_every == 0 {
-                let y = Measurement {
-                    t,
-                    x: rigid(&x),
-                    u_applied: u,
-                };
-                if k >= warm {
-                    trajectory.push((r, y));
-                    states.push(x);
-                }
-                let cmd = controller.control(control_dt, &r, &y);
-                u = Command {
-                    phi: cmd.phi.clamp(s.limits.phi.0, s.limits.phi.1),
-                    delta_e: cmd.delta_e.clamp(s.limits.delta_e.0, s.limits.delta_e.1),
-                };
+        let mut keep = Keep {
+            warm_t: (warm_up_s / s.dt).round() * s.dt,
+            recorded,
+            previous: s.trim.input(),
+            trajectory: Vec::with_capacity(recorded),
+            states: Vec::with_capacity(recorded),
+        };
+        while keep.states.len() < recorded {
+            if let Some(t) = sim.step(&mut keep) {
+                return Err(format!("{}: the closed loop ended: {}", s.name, t.reason()));
             }
-            x = Rk4.step(&plant, t, &x, &u, s.dt);
-            if !x.iter().all(|v| v.is_finite()) {
-                return Err(format!("{}: the closed loop diverged at t = {t} s", s.name));
-            }
-            reference.advance(s.dt);
-            k += 1;
         }
+        let Keep {
+            trajectory, states, ..
+        } = keep;
+        let (plant, controller, _) = sim.into_parts();
+        let control_dt = s.dt * s.control_every as f64;
         Ok(Fixture {
             settings,
             plant,

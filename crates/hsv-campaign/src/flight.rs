@@ -152,7 +152,7 @@ impl Campaign {
                         metrics: [
                             m.rmse_e_v_ft_s,
                             m.rmse_e_h_ft,
-                            m.rms_s_h_ft,
+                            m.rms_s_h_ft.unwrap_or(f64::NAN),
                             m.max_abs_e_v_ft_s,
                             m.max_abs_e_h_ft,
                             m.phi.saturated_fraction,

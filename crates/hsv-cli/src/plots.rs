@@ -6,19 +6,18 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 use hsv_report::{Table, figures, render};
 use hsv_scenario::RunOutput;
-use hsv_scenario::runner::{TRACE_WIDTH, trace_columns};
 
-/// The trace of a run as a report table.
+/// The in-memory trace of a run as a report table.
 pub fn trace_table(out: &RunOutput) -> Result<Table> {
-    let names = trace_columns();
+    let width = out.columns.len();
     let rows = out.rows();
-    let mut cols: Vec<Vec<f64>> = (0..TRACE_WIDTH).map(|_| Vec::with_capacity(rows)).collect();
-    for row in out.trace.chunks_exact(TRACE_WIDTH) {
+    let mut cols: Vec<Vec<f64>> = (0..width).map(|_| Vec::with_capacity(rows)).collect();
+    for row in out.trace.chunks_exact(width.max(1)) {
         for (c, v) in cols.iter_mut().zip(row) {
             c.push(*v);
         }
     }
-    Ok(Table::from_columns(names, cols)?)
+    Ok(Table::from_columns(out.columns.clone(), cols)?)
 }
 
 /// Renders tracking, sliding-surface, input and disturbance-estimate figures of one run into

@@ -134,7 +134,7 @@ struct RunRecord<'a> {
     seed: Option<u64>,
     termination: String,
     ended_at_s: f64,
-    metrics: &'a Metrics,
+    metrics: hsv_scenario::metrics::MetricsRecord,
 }
 
 const QUICK_T_FINAL_S: f64 = 450.0;
@@ -393,7 +393,7 @@ pub fn report_cmd(a: ReportArgs) -> Result<ExitCode> {
             seed: j.seed,
             termination: d.termination.reason(),
             ended_at_s: d.termination.time(d.t_final),
-            metrics: &d.metrics,
+            metrics: (&d.metrics).into(),
         })
         .collect();
     let json = serde_json::to_string_pretty(&records)?;
@@ -418,10 +418,10 @@ fn titled(mut fig: hsv_report::Figure, number: u32, case: &str) -> hsv_report::F
     fig
 }
 
-fn sci(v: f64) -> String {
-    if !v.is_finite() {
+fn sci(v: impl Into<Option<f64>>) -> String {
+    let Some(v) = v.into().filter(|v| v.is_finite()) else {
         return "–".into();
-    }
+    };
     if v != 0.0 && (v.abs() < 1e-3 || v.abs() >= 1e4) {
         format!("{v:.3e}")
     } else {
@@ -473,7 +473,7 @@ fn markdown(m: &Manifest, jobs: &[Job], results: &[Done], quick: bool) -> String
             }
             let e = &d.metrics.estimation;
             let est = |i: usize| {
-                if e[i].rmse_window.is_finite() {
+                if e[i].rmse_window.is_some() {
                     format!("{} / {}", sci(e[i].rmse), sci(e[i].rmse_window))
                 } else {
                     sci(e[i].rmse)
@@ -562,8 +562,8 @@ fn markdown(m: &Manifest, jobs: &[Job], results: &[Done], quick: bool) -> String
             .iter()
             .filter_map(|j| j.seed.map(|x| x.to_string()))
             .collect();
-        let stat = |f: &dyn Fn(&Done) -> f64| {
-            let x: Vec<f64> = vals.iter().map(|d| f(d)).collect();
+        let stat = |f: &dyn Fn(&Done) -> Option<f64>| {
+            let x: Vec<f64> = vals.iter().map(|d| f(d).unwrap_or(f64::NAN)).collect();
             let n = x.len() as f64;
             let mean = x.iter().sum::<f64>() / n;
             let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
@@ -586,9 +586,9 @@ fn markdown(m: &Manifest, jobs: &[Job], results: &[Done], quick: bool) -> String
         for (name, f) in [
             (
                 "RMSE e_V [ft/s]",
-                &(|d: &Done| d.metrics.rmse_e_v_ft_s) as &dyn Fn(&Done) -> f64,
+                &(|d: &Done| Some(d.metrics.rmse_e_v_ft_s)) as &dyn Fn(&Done) -> Option<f64>,
             ),
-            ("RMSE e_h [ft]", &|d: &Done| d.metrics.rmse_e_h_ft),
+            ("RMSE e_h [ft]", &|d: &Done| Some(d.metrics.rmse_e_h_ft)),
             ("RMS s_h", &|d: &Done| d.metrics.rms_s_h_ft),
             ("est. RMSE D_V [ft/s²]", &|d: &Done| {
                 d.metrics.estimation[0].rmse

@@ -6,7 +6,8 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::Args;
 use hsv_scenario::load_scenario;
-use hsv_scenario::output::{Summary, write_outputs_with};
+use hsv_report::Table;
+use hsv_scenario::output::{Summary, fly_to_dir};
 
 /// Arguments of `hsv sim`.
 #[derive(Args)]
@@ -24,10 +25,11 @@ pub struct SimArgs {
     pub plots: bool,
 }
 
-/// `hsv sim`.
+/// `hsv sim`: the trace streams to `trace.csv` as the run flies (memory does not grow with the
+/// run's length); figures, when asked for, are drawn from that file.
 pub fn run_sim(a: &SimArgs) -> Result<(Summary, PathBuf)> {
     let settings = load_scenario(&a.scenario, &a.overrides)?;
-    let out = hsv_scenario::run(&settings)
+    let mut sim = hsv_scenario::simulation(&settings)
         .with_context(|| format!("building the controller of {}", a.scenario.display()))?;
     let dir = a
         .out
@@ -35,9 +37,9 @@ pub fn run_sim(a: &SimArgs) -> Result<(Summary, PathBuf)> {
         .unwrap_or_else(|| PathBuf::from("results").join(&settings.name));
     // trace, then figures, then summary.json last (each file renamed into place when complete)
     let mut figures = None;
-    write_outputs_with(&dir, &settings, &out, |dir| -> Result<()> {
+    let out = fly_to_dir(&dir, &settings, &mut sim, |dir, _| -> Result<()> {
         if a.plots {
-            let table = crate::plots::trace_table(&out)?;
+            let table = Table::read_csv(dir.join("trace.csv"))?;
             let files = crate::plots::run_figures(&settings.name, &table, dir)
                 .with_context(|| format!("rendering figures into {}", dir.display()))?;
             figures = Some(files.len());
@@ -70,8 +72,10 @@ pub fn print_summary(s: &Summary, dir: &std::path::Path) {
         s.termination.kind, s.termination.reason
     );
     println!(
-        "RMSE       e_V = {:.6} ft/s   e_h = {:.6} ft   RMS s_h = {:.6}",
-        m.rmse_e_v_ft_s, m.rmse_e_h_ft, m.rms_s_h_ft
+        "RMSE       e_V = {:.6} ft/s   e_h = {:.6} ft   RMS s_h = {}",
+        m.rmse_e_v_ft_s,
+        m.rmse_e_h_ft,
+        m.rms_s_h_ft.map_or("n/a".into(), |v| format!("{v:.6}"))
     );
     println!(
         "max        |e_V| = {:.6} ft/s   |e_h| = {:.6} ft",

@@ -12,6 +12,8 @@ pub trait StateVector: Copy {
     fn is_finite(&self) -> bool;
     /// The component-wise values, in state order.
     fn as_slice(&self) -> &[f64];
+    /// The component-wise values, mutable (to set a state from a vector, e.g. in a linearisation).
+    fn as_mut_slice(&mut self) -> &mut [f64];
 }
 
 impl<const N: usize> StateVector for [f64; N] {
@@ -26,6 +28,9 @@ impl<const N: usize> StateVector for [f64; N] {
         self.iter().all(|x| x.is_finite())
     }
     fn as_slice(&self) -> &[f64] {
+        self
+    }
+    fn as_mut_slice(&mut self) -> &mut [f64] {
         self
     }
 }

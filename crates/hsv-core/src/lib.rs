@@ -31,6 +31,33 @@ pub trait Plant {
     fn derivative(&self, t: f64, x: &Self::State, u: &Self::Input) -> Self::State;
 }
 
+/// A plant flown by hsv's engine (`hsv-sim`): a [`Plant`] driven by the longitudinal [`Command`]
+/// (φ, δe) whose state contains the rigid-body states the controllers measure.
+///
+/// The plant may carry more states than the five rigid ones (elastic modes, actuator states, …):
+/// it names them ([`FlightPlant::state_names`], the trace columns and the final state) and says
+/// which of them the controller measures ([`FlightPlant::rigid`]). Logging the true lumped
+/// disturbances of spec §4 is a capability a plant may offer ([`FlightPlant::lumped_disturbances`]).
+pub trait FlightPlant: Plant<Input = Command> {
+    /// Names of the state components, in state order (trace columns: ASCII, no commas).
+    fn state_names(&self) -> Vec<String>;
+    /// The rigid-body state \[V ft/s, γ rad, h ft, α rad, q rad/s\] contained in `x`: what the
+    /// controller measures, what the envelope bounds and what the metrics compare with the reference.
+    fn rigid(&self, x: &Self::State) -> RigidState;
+    /// The true lumped disturbances \[D_V ft/s², D_γ rad/s, D_α rad/s, D_q rad/s²\] of spec §4 at
+    /// (t, x, u), with `delta_e_ref` \[rad\] the δe⁻ of f_γ; `None` (the default) when the plant
+    /// does not offer them (then the trace has no `d_true_*` columns and no estimation RMSE).
+    fn lumped_disturbances(
+        &self,
+        _t: f64,
+        _x: &Self::State,
+        _u: &Command,
+        _delta_e_ref: f64,
+    ) -> Option<[f64; 4]> {
+        None
+    }
+}
+
 /// A disturbance estimator for one channel.
 ///
 /// Called once per control step with the channel's signals; returns the estimate D̂ to use in this
@@ -42,8 +69,9 @@ pub trait Observer {
     type Estimate;
     /// Advances the observer over `dt` [s] with this step's `input` and returns the estimate.
     fn update(&mut self, dt: f64, input: &Self::Input) -> Self::Estimate;
-    /// Returns the observer to its initial state (weights, internal states).
-    fn reset(&mut self) {}
+    /// Returns the observer to its initial state (weights, internal states). Required: an observer
+    /// that silently kept its state across runs would make a reused controller fly differently.
+    fn reset(&mut self);
     /// Appends the observer's continuous internal state (weights, observer states) to `out`, for
     /// analysis tools such as the closed-loop linearisation. Mode flags are not part of it.
     fn save_state(&self, _out: &mut Vec<f64>) -> Result<(), StateNotExposed> {
@@ -89,6 +117,7 @@ impl Observer for NoObserver {
     fn update(&mut self, _dt: f64, _input: &ChannelSignals) -> f64 {
         0.0
     }
+    fn reset(&mut self) {}
     fn save_state(&self, _out: &mut Vec<f64>) -> Result<(), StateNotExposed> {
         Ok(())
     }
@@ -111,6 +140,13 @@ pub trait Controller {
     fn telemetry(&self) -> ControlTelemetry {
         ControlTelemetry::default()
     }
+    /// The controller's label in summaries and tables (default: its type's name without path or
+    /// generic arguments; the built-ins answer their scenario `kind`).
+    fn name(&self) -> String {
+        let full = std::any::type_name::<Self>();
+        let base = full.split('<').next().unwrap_or(full);
+        base.rsplit("::").next().unwrap_or(base).to_string()
+    }
     /// Returns the controller (and its observers and differentiators) to its initial state.
     fn reset(&mut self) {}
     /// Appends the controller's continuous internal state (integrals, filter, differentiator and
@@ -124,6 +160,71 @@ pub trait Controller {
     fn load_state(&mut self, _input: &mut &[f64]) -> Result<(), StateNotExposed> {
         Err(StateNotExposed(std::any::type_name::<Self>()))
     }
+}
+
+/// A boxed controller is a controller (so the engine can hold `Box<dyn Controller …>` chosen by a
+/// file as well as a concrete type).
+impl<T: Controller + ?Sized> Controller for Box<T> {
+    type Reference = T::Reference;
+    type Measurement = T::Measurement;
+    type Command = T::Command;
+    #[inline]
+    fn control(&mut self, dt: f64, r: &Self::Reference, y: &Self::Measurement) -> Self::Command {
+        (**self).control(dt, r, y)
+    }
+    #[inline]
+    fn telemetry(&self) -> ControlTelemetry {
+        (**self).telemetry()
+    }
+    fn name(&self) -> String {
+        (**self).name()
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+    fn save_state(&self, out: &mut Vec<f64>) -> Result<(), StateNotExposed> {
+        (**self).save_state(out)
+    }
+    fn load_state(&mut self, input: &mut &[f64]) -> Result<(), StateNotExposed> {
+        (**self).load_state(input)
+    }
+}
+
+/// A mutably borrowed controller is a controller (so a caller can fly its own value and keep it).
+impl<T: Controller + ?Sized> Controller for &mut T {
+    type Reference = T::Reference;
+    type Measurement = T::Measurement;
+    type Command = T::Command;
+    #[inline]
+    fn control(&mut self, dt: f64, r: &Self::Reference, y: &Self::Measurement) -> Self::Command {
+        (**self).control(dt, r, y)
+    }
+    #[inline]
+    fn telemetry(&self) -> ControlTelemetry {
+        (**self).telemetry()
+    }
+    fn name(&self) -> String {
+        (**self).name()
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+    fn save_state(&self, out: &mut Vec<f64>) -> Result<(), StateNotExposed> {
+        (**self).save_state(out)
+    }
+    fn load_state(&mut self, input: &mut &[f64]) -> Result<(), StateNotExposed> {
+        (**self).load_state(input)
+    }
+}
+
+/// A controller of the longitudinal vocabulary: the references of V and h in, (φ, δe) out.
+pub trait FlightController:
+    Controller<Reference = Reference, Measurement = Measurement, Command = Command>
+{
+}
+impl<T> FlightController for T where
+    T: Controller<Reference = Reference, Measurement = Measurement, Command = Command> + ?Sized
+{
 }
 
 /// The FAHV controller as the runner holds it.

@@ -26,15 +26,47 @@ impl NominalModel {
         NominalModel { vehicle }
     }
 
-    fn qbar_s(&self, x: &RigidState) -> f64 {
-        let rho = self.vehicle.atmosphere.density(x.h);
-        0.5 * rho * x.v * x.v * self.vehicle.s_ref
+    /// The same model borrowing the vehicle data (no copy).
+    #[inline]
+    pub fn borrowed(&self) -> NominalModelRef<'_> {
+        NominalModelRef(&self.vehicle)
     }
 }
 
 impl ControlModel for NominalModel {
+    #[inline]
     fn velocity(&self, x: &RigidState, delta_e: f64) -> Affine {
-        let veh = &self.vehicle;
+        self.borrowed().velocity(x, delta_e)
+    }
+    #[inline]
+    fn flight_path(&self, x: &RigidState, delta_e_ref: f64) -> Affine {
+        self.borrowed().flight_path(x, delta_e_ref)
+    }
+    #[inline]
+    fn pitch(&self, x: &RigidState, phi: f64) -> Affine {
+        self.borrowed().pitch(x, phi)
+    }
+    #[inline]
+    fn gravity(&self) -> f64 {
+        self.vehicle.gravity
+    }
+}
+
+/// The nominal control-oriented model of borrowed vehicle data (what [`NominalModel`] computes;
+/// the truth plant uses it to log the true lumped disturbances without copying its vehicle).
+#[derive(Debug, Clone, Copy)]
+pub struct NominalModelRef<'a>(pub &'a Vehicle);
+
+impl NominalModelRef<'_> {
+    fn qbar_s(&self, x: &RigidState) -> f64 {
+        let rho = self.0.atmosphere.density(x.h);
+        0.5 * rho * x.v * x.v * self.0.s_ref
+    }
+}
+
+impl ControlModel for NominalModelRef<'_> {
+    fn velocity(&self, x: &RigidState, delta_e: f64) -> Affine {
+        let veh = self.0;
         let f = forces(
             veh,
             &CoefficientScaling::NOMINAL,
@@ -57,7 +89,7 @@ impl ControlModel for NominalModel {
     }
 
     fn flight_path(&self, x: &RigidState, delta_e_ref: f64) -> Affine {
-        let veh = &self.vehicle;
+        let veh = self.0;
         let mv = veh.mass * x.v;
         let qs = self.qbar_s(x);
         let cl_de = veh.aero.cl_de + veh.canard.k_ec * veh.canard.cl_dc;
@@ -68,7 +100,7 @@ impl ControlModel for NominalModel {
     }
 
     fn pitch(&self, x: &RigidState, phi: f64) -> Affine {
-        let veh = &self.vehicle;
+        let veh = self.0;
         let a = &veh.aero;
         let qsc = self.qbar_s(x) * veh.c_bar;
         let (t_phi, _) = veh.thrust.t_phi(x.alpha);
@@ -84,7 +116,7 @@ impl ControlModel for NominalModel {
     }
 
     fn gravity(&self) -> f64 {
-        self.vehicle.gravity
+        self.0.gravity
     }
 }
 

@@ -17,7 +17,8 @@ pub mod vehicle;
 pub use error::{LoadError, Problem};
 pub use metrics::Metrics;
 pub use runner::{
-    RunOutput, Termination, build_controller, initial_state, run, run_with, trace_columns,
+    RunOutput, Termination, build_controller, initial_state, run, run_with, simulation,
+    simulation_with, trace_columns,
 };
 pub use settings::{Settings, load_scenario, parse_scenario};
 pub use vehicle::{load_vehicle, parse_vehicle};

@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 
 use hsv_aero::{CoefficientScaling, Vehicle};
 use hsv_baselines::{PpcBscParams, TsmcParams};
-use hsv_core::Channel;
+use hsv_core::{Channel, InputLimits, RigidState};
+use hsv_sim::Envelope;
 use hsv_dynamics::{
     DisturbanceShape, DisturbanceTerm, DisturbedChannel, NominalModel, Perturbations,
     ScalingWindow, Trim, trim,
@@ -31,28 +32,18 @@ pub struct ReferenceSettings {
     pub zeta: f64,
 }
 
-/// Input limits (radians inside).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Limits {
-    /// φ range [-].
-    pub phi: (f64, f64),
-    /// δe range [rad].
-    pub delta_e: (f64, f64),
-}
-
-/// Envelope bounds (radians inside).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Envelope {
-    /// V range [ft/s].
-    pub v: (f64, f64),
-    /// h range [ft].
-    pub h: (f64, f64),
-    /// |α| bound [rad].
-    pub alpha_abs: f64,
-    /// |γ| bound [rad].
-    pub gamma_abs: f64,
-    /// |q| bound [rad/s].
-    pub q_abs: f64,
+/// Offsets added to the initial trim state (named: the state, the offsets and the noise each
+/// have their own order otherwise).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InitialOffsets {
+    /// Added to V \[ft/s\].
+    pub v: f64,
+    /// Added to h \[ft\].
+    pub h: f64,
+    /// Added to α \[rad\].
+    pub alpha: f64,
+    /// Added to γ \[rad\].
+    pub gamma: f64,
 }
 
 /// The controller's kind as spelled in scenario files.
@@ -120,13 +111,13 @@ pub struct Settings {
     pub record_every: usize,
     /// Initial trim.
     pub trim: Trim,
-    /// Offsets added to the trim state [V ft/s, h ft, α rad, γ rad].
-    pub offsets: [f64; 4],
+    /// Offsets added to the trim state.
+    pub offsets: InitialOffsets,
     /// Reference filter.
     pub reference: ReferenceSettings,
-    /// Input limits.
-    pub limits: Limits,
-    /// Envelope.
+    /// Input limits (radians inside).
+    pub limits: InputLimits,
+    /// Envelope (radians inside).
     pub envelope: Envelope,
     /// Controller.
     pub controller: ControllerChoice,
@@ -134,9 +125,9 @@ pub struct Settings {
     pub observers: [ObserverParams; 4],
     /// Truth-plant perturbations.
     pub perturbations: Perturbations,
-    /// Standard deviations of the measurement noise on [V ft/s, γ rad, h ft, α rad, q rad/s]
-    /// (all 0: no noise, no random draw; see [`crate::runner::MeasurementNoise`]).
-    pub noise: [f64; 5],
+    /// Standard deviations of the measurement noise, each in its component's unit (V ft/s, γ rad,
+    /// h ft, α rad, q rad/s; all 0: no noise, no random draw; see [`hsv_sim::MeasurementNoise`]).
+    pub noise: RigidState,
 }
 
 impl Settings {
@@ -677,19 +668,19 @@ fn validate(
         control_every,
         record_every,
         trim,
-        offsets: [
-            i.velocity_offset_ft_s,
-            i.altitude_offset_ft,
-            i.alpha_offset_deg.to_radians(),
-            i.gamma_offset_deg.to_radians(),
-        ],
+        offsets: InitialOffsets {
+            v: i.velocity_offset_ft_s,
+            h: i.altitude_offset_ft,
+            alpha: i.alpha_offset_deg.to_radians(),
+            gamma: i.gamma_offset_deg.to_radians(),
+        },
         reference: ReferenceSettings {
             v_command: rf.velocity_command_ft_s,
             h_command: rf.altitude_command_ft,
             omega: rf.omega_rad_s,
             zeta: rf.zeta,
         },
-        limits: Limits {
+        limits: InputLimits {
             phi: (l.phi_min, l.phi_max),
             delta_e: (
                 l.delta_e_min_deg.to_radians(),
@@ -706,13 +697,13 @@ fn validate(
         controller: controller.expect("controller present when no problem was found"),
         observers,
         perturbations,
-        noise: [
-            nf.v_ft_s,
-            nf.gamma_deg.to_radians(),
-            nf.h_ft,
-            nf.alpha_deg.to_radians(),
-            nf.q_deg_s.to_radians(),
-        ],
+        noise: RigidState {
+            v: nf.v_ft_s,
+            gamma: nf.gamma_deg.to_radians(),
+            h: nf.h_ft,
+            alpha: nf.alpha_deg.to_radians(),
+            q: nf.q_deg_s.to_radians(),
+        },
     })
 }
 

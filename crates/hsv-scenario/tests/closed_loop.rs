@@ -4,7 +4,6 @@
 
 use hsv_aero::CoefficientScaling;
 use hsv_dynamics::{idx, trim};
-use hsv_scenario::runner::{TRACE_WIDTH, trace_columns};
 use hsv_scenario::{RunOutput, Settings, Termination, load_scenario, run, workspace_root};
 
 fn case1(overrides: &[&str]) -> Settings {
@@ -12,12 +11,8 @@ fn case1(overrides: &[&str]) -> Settings {
     load_scenario(&workspace_root().join("scenarios/case1-nominal.toml"), &o).expect("scenario")
 }
 
-fn column<'a>(out: &'a RunOutput, name: &str) -> impl Iterator<Item = f64> + 'a {
-    let i = trace_columns()
-        .iter()
-        .position(|c| c == name)
-        .expect("column");
-    out.trace.chunks_exact(TRACE_WIDTH).map(move |r| r[i])
+fn column(out: &RunOutput, name: &str) -> impl Iterator<Item = f64> {
+    out.column(name).expect("column").into_iter()
 }
 
 #[test]
@@ -29,7 +24,7 @@ fn case1_smpc_alone_meets_table4_and_ends_on_the_final_trim() {
         "case 1 SMPC: rmse e_V {:.6} ft/s, e_h {:.6} ft, rms s_h {:.6}, sat phi {:.4}, de {:.4}",
         m.rmse_e_v_ft_s,
         m.rmse_e_h_ft,
-        m.rms_s_h_ft,
+        m.rms_s_h_ft.unwrap_or(f64::NAN),
         m.phi.saturated_fraction,
         m.delta_e_deg.saturated_fraction
     );
@@ -64,7 +59,11 @@ fn case1_figures_do_not_depend_on_the_step() {
     for (name, x, y) in [
         ("rmse e_V", a.rmse_e_v_ft_s, b.rmse_e_v_ft_s),
         ("rmse e_h", a.rmse_e_h_ft, b.rmse_e_h_ft),
-        ("rms s_h", a.rms_s_h_ft, b.rms_s_h_ft),
+        (
+            "rms s_h",
+            a.rms_s_h_ft.unwrap_or(f64::NAN),
+            b.rms_s_h_ft.unwrap_or(f64::NAN),
+        ),
         ("max e_h", a.max_abs_e_h_ft, b.max_abs_e_h_ft),
     ] {
         let rel = (x - y).abs() / y.abs();

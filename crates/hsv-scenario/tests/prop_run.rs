@@ -8,7 +8,6 @@
 //! 24 cases under `cargo test`; `PROPTEST_CASES` for more (`cargo xtask proptest`).
 
 use hsv_scenario::output::Summary;
-use hsv_scenario::runner::{TRACE_WIDTH, trace_columns};
 use hsv_scenario::{LoadError, load_scenario, run, workspace_root};
 use proptest::prelude::*;
 
@@ -108,10 +107,10 @@ proptest! {
             Ok(o) => o,
             Err(e) => return Err(TestCaseError::fail(format!("controller not built: {e}"))),
         };
-        let cols = trace_columns();
+        let cols = &out.columns;
         let phi = cols.iter().position(|c| c == "phi").unwrap();
         let de = cols.iter().position(|c| c == "delta_e").unwrap();
-        for row in out.trace.chunks_exact(TRACE_WIDTH) {
+        for row in out.trace.chunks_exact(cols.len()) {
             prop_assert!(row[phi] >= s.limits.phi.0 && row[phi] <= s.limits.phi.1, "phi = {} at t = {}", row[phi], row[0]);
             prop_assert!(row[de] >= s.limits.delta_e.0 && row[de] <= s.limits.delta_e.1, "delta_e = {} at t = {}", row[de], row[0]);
         }

@@ -403,6 +403,10 @@ impl<M: ControlModel> Controller for SmpcController<M> {
     type Measurement = Measurement;
     type Command = Command;
 
+    fn name(&self) -> String {
+        "smpc".into()
+    }
+
     fn control(&mut self, dt: f64, r: &Reference, y: &Measurement) -> Command {
         Command {
             phi: self.velocity.step(dt, &self.model, r, y),

@@ -143,7 +143,7 @@ impl From<&Metrics> for MetricsSummary {
         MetricsSummary {
             rmse_e_v_ft_s: m.rmse_e_v_ft_s,
             rmse_e_h_ft: m.rmse_e_h_ft,
-            rms_s_h_ft: m.rms_s_h_ft,
+            rms_s_h_ft: m.rms_s_h_ft.unwrap_or(f64::NAN),
             max_abs_e_v_ft_s: m.max_abs_e_v_ft_s,
             max_abs_e_h_ft: m.max_abs_e_h_ft,
             phi_saturated_fraction: m.phi.saturated_fraction,

@@ -139,7 +139,7 @@ fn main() -> Result<()> {
             "{label:<22} {:>12.6} {:>12.6} {:>10.4}  {}",
             m.rmse_e_v_ft_s,
             m.rmse_e_h_ft,
-            m.rms_s_h_ft,
+            m.rms_s_h_ft.unwrap_or(f64::NAN),
             out.termination.reason()
         );
     }

@@ -1,0 +1,214 @@
+//! The sampled closed loop linearised about an equilibrium (spec `fahv-model.md` §7: "map the
+//! stable region — eigenvalues of the linearised one-step closed-loop map at the start and end
+//! trims — before optimising").
+//!
+//! The closed loop sampled at the control period Δ is a map z_{k+1} = F(z_k) of the stacked state
+//! z = \[x (the plant's states), u (φ, δe held by the zero-order hold), c (the controller's
+//! continuous internal state: integrals of the PI surfaces (paper Eq. 16, 28, 40, 46, 52), the TD
+//! states (Eq. 56), δe⁻, observer states)\]. One application of F is `control_every` calls of
+//! the engine's one step ([`Simulation::step`]) from z: the controller sees (x, u), its command is
+//! saturated, and the plant is advanced over Δ. The map is linearised by central differences about
+//! an equilibrium z* reached by flying the loop for a settling time with a constant reference; the
+//! closed loop is locally asymptotically stable iff every eigenvalue μ of ∂F/∂z lies inside the
+//! unit circle. Each μ is also given as λ = ln(μ)/Δ \[1/s\]. The residual ‖F(z*) − z*‖∞ is
+//! reported so that a false equilibrium is visible. The controller (and its observers) must expose
+//! its state ([`hsv_core::Controller::save_state`]).
+
+use hsv_core::{
+    Command, FlightController, FlightPlant, Integrator, Reference, StateNotExposed, StateVector,
+};
+use nalgebra::{Complex, DMatrix};
+
+use crate::record::NoRecorder;
+use crate::reference::ConstantReference;
+use crate::simulation::{SimConfig, Simulation};
+use crate::termination::Envelope;
+
+/// Why the closed loop could not be linearised.
+#[derive(Debug, thiserror::Error)]
+pub enum ClosedLoopError {
+    /// The controller or an observer does not expose its state.
+    #[error(transparent)]
+    State(#[from] StateNotExposed),
+    /// The settling run or a perturbed step left finite values.
+    #[error("the closed loop did not stay finite while settling at V = {v} ft/s, h = {h} ft")]
+    NonFinite {
+        /// Velocity \[ft/s\].
+        v: f64,
+        /// Altitude \[ft\].
+        h: f64,
+    },
+}
+
+/// One eigenvalue of the one-step map.
+#[derive(Debug, Clone, Copy)]
+pub struct Mode {
+    /// Discrete eigenvalue μ of ∂F/∂z.
+    pub mu: Complex<f64>,
+    /// Continuous-time equivalent λ = ln(μ)/Δ \[1/s\] (`None` for μ = 0: a state the map does not
+    /// carry, such as a fixed δe⁻).
+    pub lambda: Option<Complex<f64>>,
+}
+
+/// The linearised closed loop at one point.
+#[derive(Debug, Clone)]
+pub struct ClosedLoopLinearization {
+    /// Velocity of the point \[ft/s\].
+    pub v: f64,
+    /// Altitude of the point \[ft\].
+    pub h: f64,
+    /// Trim input there.
+    pub trim_input: Command,
+    /// Control period Δ \[s\].
+    pub period: f64,
+    /// Dimension of z (plant states + 2 held inputs + controller states).
+    pub dim: usize,
+    /// ‖F(z*) − z*‖∞ at the linearisation point, scaled per component like the perturbations \[-\].
+    pub residual: f64,
+    /// Modes, sorted by |μ| descending.
+    pub modes: Vec<Mode>,
+}
+
+impl ClosedLoopLinearization {
+    /// max |μ|: < 1 means locally asymptotically stable.
+    pub fn spectral_radius(&self) -> f64 {
+        self.modes.first().map_or(0.0, |m| m.mu.norm())
+    }
+    /// Whether every |μ| < 1.
+    pub fn is_stable(&self) -> bool {
+        self.spectral_radius() < 1.0
+    }
+}
+
+/// Relative central-difference step.
+const REL_STEP: f64 = 1e-6;
+
+/// The point of a linearisation: a trim state and input, the constant reference there, the time
+/// (the plant's perturbations in force then) and the settling time.
+#[derive(Debug, Clone, Copy)]
+pub struct OperatingPoint<S> {
+    /// Trim state.
+    pub x: S,
+    /// Trim input.
+    pub u: Command,
+    /// Reference held (V, h of the trim; derivatives 0).
+    pub reference: Reference,
+    /// Time \[s\] at which the plant is taken (its coefficient scaling then).
+    pub t: f64,
+    /// Settling time with the reference held before linearising \[s\].
+    pub settle_s: f64,
+}
+
+/// Linearises the closed loop of `plant` and `controller` (dt, control period and limits from
+/// `config`; its envelope, steps and t₀ are replaced) about the equilibrium near `point`.
+pub fn linearize_closed_loop<P, C, I>(
+    plant: P,
+    controller: C,
+    integrator: I,
+    point: OperatingPoint<P::State>,
+    config: SimConfig,
+) -> Result<ClosedLoopLinearization, ClosedLoopError>
+where
+    P: FlightPlant,
+    C: FlightController,
+    I: Integrator,
+{
+    let config = SimConfig {
+        steps: usize::MAX / 2,
+        envelope: Envelope::UNBOUNDED,
+        record_every: usize::MAX,
+        t0: point.t,
+        metrics_window: None,
+        ..config
+    };
+    let (v, h) = (point.reference.v, point.reference.h);
+    let ce = config.control_every;
+    let mut sim = Simulation::new(
+        plant,
+        controller,
+        ConstantReference(point.reference),
+        point.x,
+        point.u,
+        config,
+    )
+    .with_integrator(integrator);
+    // settle on the equilibrium
+    let settle = (point.settle_s / config.control_period()).round() as usize;
+    for _ in 0..settle * ce {
+        if sim.step(&mut NoRecorder).is_some() {
+            return Err(ClosedLoopError::NonFinite { v, h });
+        }
+    }
+    let nx = sim.state().as_slice().len();
+    let mut z: Vec<f64> = sim.state().as_slice().to_vec();
+    let u = sim.applied();
+    z.extend([u.phi, u.delta_e]);
+    sim.controller().save_state(&mut z)?;
+    if z.iter().any(|v| !v.is_finite()) {
+        return Err(ClosedLoopError::NonFinite { v, h });
+    }
+    let template = *sim.state();
+    // F(z): one control period of the engine from z
+    let mut apply = |z: &[f64]| -> Result<Vec<f64>, ClosedLoopError> {
+        let mut x = template;
+        x.as_mut_slice().copy_from_slice(&z[..nx]);
+        let u = Command {
+            phi: z[nx],
+            delta_e: z[nx + 1],
+        };
+        let mut c = &z[nx + 2..];
+        sim.controller_mut().load_state(&mut c)?;
+        sim.set_state(0, x, u);
+        for _ in 0..ce {
+            if sim.step(&mut NoRecorder).is_some() {
+                return Err(ClosedLoopError::NonFinite { v, h });
+            }
+        }
+        let mut out = sim.state().as_slice().to_vec();
+        let u1 = sim.applied();
+        out.extend([u1.phi, u1.delta_e]);
+        sim.controller().save_state(&mut out)?;
+        Ok(out)
+    };
+    let n = z.len();
+    let scale: Vec<f64> = z.iter().map(|v| v.abs().max(1.0)).collect();
+    let f0 = apply(&z)?;
+    let residual = f0
+        .iter()
+        .zip(&z)
+        .zip(&scale)
+        .map(|((a, b), k)| ((a - b) / k).abs())
+        .fold(0.0, f64::max);
+    let mut jac = DMatrix::zeros(n, n);
+    for j in 0..n {
+        let d = REL_STEP * scale[j];
+        let z0 = z[j];
+        z[j] = z0 + d;
+        let fp = apply(&z)?;
+        z[j] = z0 - d;
+        let fm = apply(&z)?;
+        z[j] = z0;
+        for i in 0..n {
+            jac[(i, j)] = (fp[i] - fm[i]) / (2.0 * d);
+        }
+    }
+    let period = config.control_period();
+    let mut modes: Vec<Mode> = jac
+        .complex_eigenvalues()
+        .iter()
+        .map(|&mu| Mode {
+            mu,
+            lambda: (mu.norm() > 1e-300).then(|| mu.ln() / period),
+        })
+        .collect();
+    modes.sort_by(|a, b| b.mu.norm().total_cmp(&a.mu.norm()));
+    Ok(ClosedLoopLinearization {
+        v,
+        h,
+        trim_input: point.u,
+        period,
+        dim: n,
+        residual,
+        modes,
+    })
+}

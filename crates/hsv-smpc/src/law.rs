@@ -76,7 +76,7 @@ impl VelocitySmpc {
         }
     }
 
-    /// The fuel ratio command φ [-] (unsaturated).
+    /// The fuel ratio command φ \[-\] (unsaturated).
     pub fn step(
         &mut self,
         dt: f64,
@@ -148,9 +148,9 @@ enum StepLaw {
 /// What one step of the chain produced.
 #[derive(Debug, Clone, Copy)]
 struct StepOut {
-    /// The step's command z_d [unit of z].
+    /// The step's command z_d \[unit of z\].
     command: f64,
-    /// Its derivative from the differentiator [unit of z per s].
+    /// Its derivative from the differentiator \[unit of z per s\].
     command_dot: f64,
     /// e = z − z_d.
     e: f64,
@@ -158,7 +158,7 @@ struct StepOut {
     s: f64,
     /// The observer's D̂.
     d_hat: f64,
-    /// The output: the next step's command, or δe [rad] for the last step.
+    /// The output: the next step's command, or δe \[rad\] for the last step.
     next: f64,
 }
 
@@ -255,7 +255,7 @@ impl AltitudeSmpc {
         })
     }
 
-    /// The elevator command δe [rad] (unsaturated).
+    /// The elevator command δe \[rad\] (unsaturated).
     pub fn step(
         &mut self,
         dt: f64,

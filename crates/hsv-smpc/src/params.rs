@@ -46,11 +46,11 @@ pub enum SmpcError {
 /// Gains of one channel.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChannelGains {
-    /// Integral coefficient c_z [1/s] (> 0).
+    /// Integral coefficient c_z \[1/s\] (> 0).
     pub c: f64,
-    /// Prediction horizon T_z [s] (> 0).
+    /// Prediction horizon T_z \[s\] (> 0).
     pub t_pred: f64,
-    /// Control weight R_z [input unit⁻²] (≥ 0; used by the V and q channels only).
+    /// Control weight R_z \[input unit⁻²\] (≥ 0; used by the V and q channels only).
     pub r: f64,
 }
 
@@ -117,25 +117,6 @@ impl SmpcParams {
                 })?;
         }
         Ok(())
-    }
-
-    /// Checks the stability condition R ≤ T²g² (paper §4.2) of the V and q channels at the state
-    /// `x0` with inputs (φ0, δe0).
-    pub fn check_stability(
-        &self,
-        model: &impl ControlModel,
-        x0: &RigidState,
-        phi0: f64,
-        delta_e0: f64,
-    ) -> Result<(), SmpcError> {
-        match self
-            .stability_violations(model, x0, phi0, delta_e0)
-            .into_iter()
-            .next()
-        {
-            Some(e) => Err(e),
-            None => Ok(()),
-        }
     }
 
     /// Every violation of the stability condition R ≤ T²g² (paper §4.2) among the V and q channels

@@ -14,6 +14,18 @@ fn overrides(kind: &str) -> Vec<String> {
         .iter()
         .map(|c| format!("observer.{c}.kind={kind}"))
         .collect();
+    if kind == "eso" {
+        // the tuned bandwidths of scenarios/report.toml: at its default 5/T_γ the ESO in γ makes
+        // the loop leave the envelope within 3 s (docs/tuning.md §6), which would end the run
+        for (c, w) in [
+            ("v", 82.5641),
+            ("gamma", 0.497103),
+            ("alpha", 0.300972),
+            ("q", 163.255),
+        ] {
+            o.push(format!("observer.{c}.bandwidth-rad-s={w}"));
+        }
+    }
     // perturbed from t = 0.5 s so that the plant steps counted below take the perturbed paths
     o.push(
         "uncertainty=[{t-start-s = 0.5, lift = 0.85, drag = 1.15, thrust = 0.85, moment = 0.85}]"

@@ -67,6 +67,7 @@ impl Observer for Const {
     fn update(&mut self, _dt: f64, _input: &ChannelSignals) -> f64 {
         self.0
     }
+    fn reset(&mut self) {}
     fn save_state(&self, _out: &mut Vec<f64>) -> Result<(), StateNotExposed> {
         Ok(())
     }

@@ -7,7 +7,6 @@
 use hsv_baselines::{PpcBsc, TsmcParams};
 use hsv_core::{ElevatorReference, InputLimits};
 use hsv_dynamics::NominalModel;
-use hsv_scenario::settings::ControllerChoice;
 use hsv_scenario::{
     RunOutput, Settings, load_scenario, run, run_with, trace_columns, workspace_root,
 };
@@ -88,13 +87,12 @@ fn ppc_bsc_tracks_the_references_on_the_rigid_vehicle() {
 #[test]
 fn ppc_bsc_keeps_the_errors_inside_the_funnels_while_unsaturated() {
     let s = settings("case1-ppc-bsc.toml", 160.0, &[]);
-    let ControllerChoice::PpcBsc {
-        params,
-        elevator_low_pass_tau: None,
-    } = s.controller
-    else {
-        panic!("case1-ppc-bsc.toml is not a ppc-bsc scenario with the trim elevator reference");
-    };
+    assert_eq!(s.elevator_low_pass_tau, None, "the trim elevator reference");
+    let params = s
+        .controller
+        .params::<hsv_baselines::PpcBscParams>()
+        .expect("case1-ppc-bsc.toml is a ppc-bsc scenario")
+        .clone();
     let mut c = PpcBsc::new(
         NominalModel::new(s.vehicle.clone()),
         &params,
@@ -105,7 +103,7 @@ fn ppc_bsc_keeps_the_errors_inside_the_funnels_while_unsaturated() {
         },
     )
     .unwrap();
-    let out = run_with(&s, &mut c);
+    let out = run_with(&s, Box::new(c)).unwrap();
     assert_eq!(out.termination.kind(), "completed");
     let [t, ev, eh, phi_c, phi, de_c, de] = [
         "t",
@@ -201,9 +199,10 @@ fn linear_tsmc_without_switching_is_the_smpc_with_zero_weights() {
             "controller.smpc.q.lambda=0.0",
         ],
     );
-    let ControllerChoice::Smpc { params: smpc, .. } = &s.controller else {
-        panic!("case1-nominal.toml is not an smpc scenario");
-    };
+    let smpc = s
+        .controller
+        .params::<hsv_smpc::SmpcParams>()
+        .expect("case1-nominal.toml is an smpc scenario");
     let gains = |g: &hsv_smpc::ChannelGains| hsv_baselines::TsmcGains {
         a: 0.0,
         b: g.c,
@@ -233,7 +232,7 @@ fn linear_tsmc_without_switching_is_the_smpc_with_zero_weights() {
     )
     .unwrap();
     let a = run(&s).unwrap();
-    let b = run_with(&s, &mut tsmc);
+    let b = run_with(&s, Box::new(tsmc)).unwrap();
     for name in ["v", "h", "alpha", "phi", "delta_e"] {
         let (x, y) = (column(&a, name), column(&b, name));
         assert_eq!(x.len(), y.len());

@@ -88,7 +88,10 @@ fn plant(c: &mut Criterion) {
 fn engine_step(c: &mut Criterion) {
     let mut g = c.benchmark_group("engine_step");
     g.throughput(Throughput::Elements(1));
-    for combo in CONTROLLERS.iter().filter(|c| ENGINE_STEP.contains(&c.label)) {
+    for combo in CONTROLLERS
+        .iter()
+        .filter(|c| ENGINE_STEP.contains(&c.label))
+    {
         let settings = match combo.settings() {
             Ok(s) => s,
             Err(note) => {

@@ -5,9 +5,9 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use hsv_scenario::load_scenario;
 use hsv_report::Table;
-use hsv_scenario::output::{Summary, fly_to_dir};
+use hsv_scenario::load_scenario;
+use hsv_scenario::output::{Summary, run_to_dir};
 
 /// Arguments of `hsv sim`.
 #[derive(Args)]
@@ -29,15 +29,16 @@ pub struct SimArgs {
 /// run's length); figures, when asked for, are drawn from that file.
 pub fn run_sim(a: &SimArgs) -> Result<(Summary, PathBuf)> {
     let settings = load_scenario(&a.scenario, &a.overrides)?;
-    let mut sim = hsv_scenario::simulation(&settings)
-        .with_context(|| format!("building the controller of {}", a.scenario.display()))?;
     let dir = a
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("results").join(&settings.name));
     // trace, then figures, then summary.json last (each file renamed into place when complete)
     let mut figures = None;
-    let out = fly_to_dir(&dir, &settings, &mut sim, |dir, _| -> Result<()> {
+    // the controller is built before anything is written
+    hsv_scenario::build_controller(&settings)
+        .with_context(|| format!("building the controller of {}", a.scenario.display()))?;
+    let out = run_to_dir(&dir, &settings, |dir, _| -> Result<()> {
         if a.plots {
             let table = Table::read_csv(dir.join("trace.csv"))?;
             let files = crate::plots::run_figures(&settings.name, &table, dir)

@@ -7,24 +7,26 @@
 //! the equilibrium's linearisation), then the loop is flown for a settling time with the reference
 //! held at the trim point. The plant's coefficient scaling is that in force at the point's time.
 
-use hsv_core::{Reference, Rk4};
+use hsv_core::Reference;
 use hsv_dynamics::trim;
-use hsv_sim::OperatingPoint;
 
 pub use hsv_sim::{ClosedLoopLinearization, Mode};
 
-use crate::runner::{BuildError, build_controller};
-use crate::settings::{ControllerChoice, Settings};
+use crate::error::{BuildError, RunError};
+use crate::fly::PointAt;
+use crate::registry::PlantContext;
+use crate::runner::build_controller;
+use crate::settings::Settings;
 
 /// Why the closed loop could not be linearised.
 #[derive(Debug, thiserror::Error)]
 pub enum ClosedLoopError {
-    /// The controller could not be built.
+    /// The controller or the plant could not be built.
     #[error(transparent)]
     Build(#[from] BuildError),
     /// The engine's linearisation failed (a state not exposed, or a non-finite loop).
     #[error(transparent)]
-    Engine(#[from] hsv_sim::ClosedLoopError),
+    Run(#[from] RunError),
     /// No trim at the requested point.
     #[error("no trim at V = {v} ft/s, h = {h} ft: {source}")]
     Trim {
@@ -41,8 +43,8 @@ pub enum ClosedLoopError {
 /// is already an equilibrium, and an unstable loop would drift away from it).
 const SETTLE_S: f64 = 1.0;
 
-/// The closed loop of a scenario's controller, linearised at the trim at (`v` \[ft/s\], `h` \[ft\])
-/// with the truth plant's coefficient scaling at time `t` \[s\] (module docs).
+/// The closed loop of a scenario's controller and plant, linearised at the trim at (`v` \[ft/s\],
+/// `h` \[ft\]) with the truth plant's coefficient scaling at time `t` \[s\] (module docs).
 pub fn linearize_closed_loop(
     s: &Settings,
     v: f64,
@@ -50,15 +52,16 @@ pub fn linearize_closed_loop(
     t: f64,
 ) -> Result<ClosedLoopLinearization, ClosedLoopError> {
     let mut s = s.clone();
-    if let ControllerChoice::Smpc { params, .. } = &mut s.controller {
-        params.bumpless_start = true;
-    }
-    let plant = crate::runner::plant(&s);
-    let tr = trim(&s.vehicle, &plant.perturbations.scaling_at(t), v, h)
+    s.controller = s.controller.at_equilibrium();
+    let fahv = crate::runner::plant(&s);
+    let tr = trim(&s.vehicle, &fahv.perturbations.scaling_at(t), v, h)
         .map_err(|source| ClosedLoopError::Trim { v, h, source })?;
-    let point = OperatingPoint {
-        x: tr.state(),
-        u: tr.input(),
+    let ctx = PlantContext {
+        fahv,
+        trim_state: tr.state(),
+        trim_input: tr.input(),
+    };
+    let point = PointAt {
         reference: Reference {
             v,
             h,
@@ -68,13 +71,8 @@ pub fn linearize_closed_loop(
         settle_s: SETTLE_S,
     };
     let controller = build_controller(&s)?;
-    Ok(hsv_sim::linearize_closed_loop(
-        plant,
-        controller,
-        Rk4,
-        point,
-        crate::runner::config(&s),
-    )?)
+    Ok(s.plant
+        .linearize(&ctx, controller, point, crate::runner::config(&s))?)
 }
 
 /// At the scenario's start (initial V, h; t = 0) and end (commanded V, h; t = t-final) trims.

@@ -135,3 +135,34 @@ pub fn toml_problem(text: &str, e: &toml::de::Error) -> Problem {
         structural: true,
     }
 }
+
+/// Why a component could not be built from validated parameters.
+#[derive(Debug, Error)]
+pub enum BuildError {
+    /// SMPC parameters.
+    #[error(transparent)]
+    Smpc(#[from] hsv_smpc::SmpcError),
+    /// Observer parameters.
+    #[error(transparent)]
+    Observer(#[from] hsv_observers::ObserverError),
+    /// TSMC or PPC-BSC parameters.
+    #[error(transparent)]
+    Baseline(#[from] hsv_baselines::BaselineError),
+    /// A user component's own error, or a part missing from the context.
+    #[error("{0}")]
+    Other(String),
+}
+
+/// Why a run (or a closed-loop linearisation) could not be done.
+#[derive(Debug, Error)]
+pub enum RunError {
+    /// A component could not be built.
+    #[error(transparent)]
+    Build(#[from] BuildError),
+    /// An output could not be written.
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    /// The closed-loop linearisation failed.
+    #[error(transparent)]
+    ClosedLoop(#[from] hsv_sim::ClosedLoopError),
+}

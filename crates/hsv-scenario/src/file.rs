@@ -35,8 +35,9 @@ pub struct ScenarioFile {
     /// Flight envelope: leaving it ends the run.
     #[serde(default)]
     pub envelope: EnvelopeFile,
-    /// The controller and its gains.
-    pub controller: ControllerFile,
+    /// The controller: `kind`, the shared keys, and the kind's `[controller.<kind>]` table (read
+    /// by the registry).
+    pub controller: toml::Table,
     /// Observers per channel.
     #[serde(default)]
     pub observer: ObserversFile,
@@ -49,6 +50,9 @@ pub struct ScenarioFile {
     /// Measurement noise on the controller's rigid-state measurement (default: none).
     #[serde(default)]
     pub noise: NoiseFile,
+    /// The truth plant: `kind = "…"` (a registered plant kind, default `fahv`) with its parameters.
+    #[serde(default)]
+    pub plant: Option<toml::Table>,
 }
 
 /// `[noise]`: zero-mean Gaussian noise added to the rigid state the controller measures (the truth
@@ -209,211 +213,49 @@ impl Default for EnvelopeFile {
     }
 }
 
-/// `[controller]`.
+/// `[controller]` besides the kind's own table: what every controller kind shares.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
-pub struct ControllerFile {
-    /// `smpc` (the paper's), `tsmc`, `ppc-bsc` (the baselines, `docs/baselines.md`), or
-    /// `open-loop` (trim input plus scripted elevator steps).
+pub struct ControllerCommonFile {
+    /// The controller kind (a registered name: `smpc`, `tsmc`, `ppc-bsc`, `open-loop`, or a user's);
+    /// its parameters are the table `[controller.<kind>]`.
     pub kind: String,
-    /// SMPC gains (`kind = "smpc"`).
-    #[serde(default)]
-    pub smpc: Option<SmpcFile>,
-    /// TSMC gains (`kind = "tsmc"`; omitted keys take their defaults).
-    #[serde(default)]
-    pub tsmc: Option<crate::baselines::TsmcFile>,
-    /// PPC-BSC gains (`kind = "ppc-bsc"`; omitted keys take their defaults).
-    #[serde(default)]
-    pub ppc_bsc: Option<crate::baselines::PpcBscFile>,
-    /// Open-loop script (`kind = "open-loop"`).
-    #[serde(default)]
-    pub open_loop: Option<OpenLoopFile>,
     /// δe⁻ in f_γ: `"trim"` (the initial trim elevator, default) or `"low-pass"`.
-    #[serde(default = "default_elevator_reference")]
-    pub elevator_reference: String,
-    /// Time constant of the `"low-pass"` δe⁻ [s] (default 30).
+    #[serde(default)]
+    pub elevator_reference: ElevatorReferenceKind,
+    /// Time constant of the `"low-pass"` δe⁻ \[s\] (default 30).
     #[serde(default = "default_elevator_tau")]
     pub elevator_reference_tau_s: f64,
 }
 
-fn default_elevator_reference() -> String {
-    "trim".into()
+/// Which δe⁻ f_γ uses (spec §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ElevatorReferenceKind {
+    /// The trim elevator at the initial condition.
+    #[default]
+    Trim,
+    /// A first-order low-pass of the applied elevator.
+    LowPass,
 }
+
 fn default_elevator_tau() -> f64 {
     30.0
 }
 
-/// `[controller.smpc]`.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case")]
-pub struct SmpcFile {
-    /// Velocity channel.
-    pub v: GainsFile,
-    /// Altitude channel.
-    pub h: GainsFile,
-    /// Flight-path channel.
-    pub gamma: GainsFile,
-    /// Angle-of-attack channel.
-    pub alpha: GainsFile,
-    /// Pitch-rate channel.
-    pub q: GainsFile,
-    /// Differentiators of γ_d, α_d, q_d.
-    #[serde(default)]
-    pub td: TdSetFile,
-    /// Preset the integrals so the laws start on the trim input (default false: the paper's zero).
-    #[serde(default)]
-    pub bumpless_start: bool,
-}
-
-/// One channel's gains.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case")]
-pub struct GainsFile {
-    /// Integral coefficient c [1/s].
-    pub c: f64,
-    /// Prediction horizon T [s].
-    pub t_s: f64,
-    /// Control weight R (V and q channels; give `r` or `lambda`, not both).
-    #[serde(default)]
-    pub r: Option<f64>,
-    /// R as a fraction of T²g² at the initial condition (paper §4.3: 0.01 ≤ λ ≤ 0.1).
-    #[serde(default)]
-    pub lambda: Option<f64>,
-}
-
-/// `[controller.smpc.td]`: one differentiator per virtual command.
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct TdSetFile {
-    /// For γ_d.
-    pub gamma: TdFile,
-    /// For α_d.
-    pub alpha: TdFile,
-    /// For q_d.
-    pub q: TdFile,
-}
-
-/// A differentiator: `kind = "arctan"` (Eq. 56) with r, a1, b1, a2, b2, or `"first-order"` with τ.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct TdFile {
-    /// `arctan` (default) or `first-order`.
-    pub kind: String,
-    /// Speed factor r [1/s] (default 20).
-    pub r: f64,
-    /// a1 (default 1).
-    pub a1: f64,
-    /// b1 (default 1).
-    pub b1: f64,
-    /// a2 (default 1).
-    pub a2: f64,
-    /// b2 (default 2).
-    pub b2: f64,
-    /// First-order filter time constant [s] (default 0.05).
-    pub tau_s: f64,
-}
-
-impl Default for TdFile {
-    fn default() -> Self {
-        TdFile {
-            kind: "arctan".into(),
-            r: 20.0,
-            a1: 1.0,
-            b1: 1.0,
-            a2: 1.0,
-            b2: 2.0,
-            tau_s: 0.05,
-        }
-    }
-}
-
-/// `[controller.open-loop]`: trim input plus elevator steps (a doublet, say).
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case")]
-pub struct OpenLoopFile {
-    /// Elevator steps added to the trim elevator.
-    #[serde(default)]
-    pub elevator_step: Vec<StepFile>,
-}
-
-/// A rectangular pulse.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case")]
-pub struct StepFile {
-    /// Start [s].
-    pub t_start_s: f64,
-    /// End [s].
-    pub t_end_s: f64,
-    /// Amplitude [deg].
-    pub amplitude_deg: f64,
-}
-
-/// `[observer]`: one per channel V, γ, α, q.
+/// `[observer]`: one table per channel V, γ, α, q, each `kind = "…"` (a registered observer kind,
+/// default `none`) with that kind's parameters beside it.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
 pub struct ObserversFile {
     /// Velocity.
-    pub v: ObserverFile,
+    pub v: Option<toml::Table>,
     /// Flight-path angle.
-    pub gamma: ObserverFile,
+    pub gamma: Option<toml::Table>,
     /// Angle of attack.
-    pub alpha: ObserverFile,
+    pub alpha: Option<toml::Table>,
     /// Pitch rate.
-    pub q: ObserverFile,
-}
-
-/// One observer: `kind = "none" | "elm" | "rbf" | "eso"` and its parameters. Omitted parameters
-/// take the per-channel defaults of `hsv-elm` / `hsv-observers`, computed for the channel's
-/// prediction horizon T_z (see `docs/scenarios.md`).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct ObserverFile {
-    /// `none` (default), `elm`, `rbf`, `eso`.
-    pub kind: String,
-    /// ELM: hidden nodes n.
-    pub hidden: Option<usize>,
-    /// ELM, RBF: learning rate η.
-    pub learning_rate: Option<f64>,
-    /// ELM: error scale e_ref [unit of e].
-    pub input_scale: Option<f64>,
-    /// ELM: input-weight range w.
-    pub weight_range: Option<f64>,
-    /// ELM: bias range b_max.
-    pub bias_range: Option<f64>,
-    /// ELM: initial output weights.
-    pub beta0: Option<f64>,
-    /// ELM, RBF: σ-modification leakage [s].
-    pub leakage: Option<f64>,
-    /// ELM: projection radius of ‖β̂‖.
-    pub beta_bound: Option<f64>,
-    /// RBF: number of centres.
-    pub centres: Option<usize>,
-    /// RBF: centres span [−e_range, e_range] [unit of e].
-    pub e_range: Option<f64>,
-    /// RBF: Gaussian width [unit of e].
-    pub width: Option<f64>,
-    /// ESO: bandwidth ω_o [rad/s].
-    pub bandwidth_rad_s: Option<f64>,
-}
-
-impl Default for ObserverFile {
-    fn default() -> Self {
-        ObserverFile {
-            kind: "none".into(),
-            hidden: None,
-            learning_rate: None,
-            input_scale: None,
-            weight_range: None,
-            bias_range: None,
-            beta0: None,
-            leakage: None,
-            beta_bound: None,
-            centres: None,
-            e_range: None,
-            width: None,
-            bandwidth_rad_s: None,
-        }
-    }
+    pub q: Option<toml::Table>,
 }
 
 /// `[[uncertainty]]`: coefficient factors on the truth plant over a window.
@@ -450,15 +292,15 @@ fn infinity() -> f64 {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub struct DisturbanceFile {
-    /// `v` [ft/s²], `gamma` [rad/s] or `q` [rad/s²].
-    pub channel: String,
+    /// `v` \[ft/s²\], `gamma` \[rad/s\] or `q` \[rad/s²\].
+    pub channel: DisturbedChannelFile,
     /// Start [s].
     pub t_start_s: f64,
     /// End [s] (default: never).
     #[serde(default = "infinity")]
     pub t_end_s: f64,
     /// `constant`, `sine` or `ramp`.
-    pub shape: String,
+    pub shape: ShapeKind,
     /// Constant value or sine amplitude [channel unit] (not for ramps).
     #[serde(default)]
     pub amplitude: f64,
@@ -476,57 +318,39 @@ pub struct DisturbanceFile {
     pub scale: f64,
 }
 
-/// Whether `--set` takes a value that is not TOML as a plain string (`kind=elm`,
-/// `vehicle=../vehicles/x.toml`): yes unless it looks like a malformed number (a digit, or a sign
-/// then a digit or a dot, first) or a malformed array, table or quoted string.
-fn is_bare_word(v: &str) -> bool {
-    let mut c = v.chars();
-    match (c.next(), c.next()) {
-        (None, _) => false,
-        (Some(d), _) if d.is_ascii_digit() => false,
-        (Some('+' | '-'), Some(d)) if d.is_ascii_digit() || d == '.' => false,
-        (Some('[' | '{' | '"' | '\''), _) => false,
-        _ => true,
+/// The equation a disturbance enters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DisturbedChannelFile {
+    /// d_V.
+    V,
+    /// d_γ.
+    Gamma,
+    /// d_q.
+    Q,
+}
+
+/// The time shape of a disturbance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShapeKind {
+    /// amplitude.
+    Constant,
+    /// amplitude·sin(ω t + phase).
+    Sine,
+    /// slope·(t − t_start).
+    Ramp,
+}
+
+impl ShapeKind {
+    /// The name in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ShapeKind::Constant => "constant",
+            ShapeKind::Sine => "sine",
+            ShapeKind::Ramp => "ramp",
+        }
     }
 }
 
-/// Applies `key=value` overrides (dotted keys, TOML values; a bare word is taken as a string) to a
-/// parsed TOML document.
-pub fn apply_overrides(doc: &mut toml::Table, overrides: &[String]) -> Result<(), String> {
-    for o in overrides {
-        let (key, value) = o
-            .split_once('=')
-            .ok_or_else(|| format!("--set {o}: expected key=value"))?;
-        let key = key.trim();
-        let value = value.trim();
-        let parsed: toml::Value = match toml::from_str::<toml::Table>(&format!("x = {value}")) {
-            Ok(mut t) => t
-                .remove("x")
-                .unwrap_or(toml::Value::String(value.to_string())),
-            // a bare word (`kind=elm`) is a string; anything else that is not TOML is an error
-            Err(_) if is_bare_word(value) => toml::Value::String(value.to_string()),
-            Err(e) => {
-                return Err(format!(
-                    "--set {o}: key `{key}`: `{value}` is not a TOML value ({}); quote strings, \
-                     integers are 64-bit signed",
-                    e.message().trim()
-                ));
-            }
-        };
-        let parts: Vec<&str> = key.split('.').collect();
-        if parts.iter().any(|p| p.is_empty()) {
-            return Err(format!("--set {o}: empty key segment"));
-        }
-        let mut table = &mut *doc;
-        for p in &parts[..parts.len() - 1] {
-            let entry = table
-                .entry(p.to_string())
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            table = entry
-                .as_table_mut()
-                .ok_or_else(|| format!("--set {o}: `{p}` is not a table"))?;
-        }
-        table.insert(parts[parts.len() - 1].to_string(), parsed);
-    }
-    Ok(())
-}
+pub use crate::parse::apply_overrides;

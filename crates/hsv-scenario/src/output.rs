@@ -5,13 +5,14 @@
 //! interrupted or failed run never leaves a half-written output.
 
 use std::fs;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
 use crate::metrics::MetricsRecord;
-use crate::runner::RunOutput;
+pub use crate::record::write_atomic;
+use crate::record::{RunOutput, write_row};
 use crate::settings::Settings;
 
 /// The end state of a run.
@@ -92,7 +93,7 @@ impl Summary {
             scenario_file: s.path.as_ref().map(|p| p.display().to_string()),
             vehicle: s.vehicle.name.clone(),
             controller: out.controller.clone(),
-            observers: s.observers.map(|o| o.kind().name().to_string()),
+            observers: s.observers.clone().map(|o| o.kind().to_string()),
             seed: s.seed,
             dt_s: s.dt,
             control_period_s: s.dt * s.control_every as f64,
@@ -119,49 +120,6 @@ impl Summary {
     }
 }
 
-/// The temporary name beside `path` that outputs are written under before the rename.
-fn temporary_path(path: &Path) -> PathBuf {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    dir.join(format!(
-        ".{}.tmp-{}",
-        path.file_name()
-            .map(|s| s.to_string_lossy())
-            .unwrap_or_default(),
-        std::process::id()
-    ))
-}
-
-/// Writes `path` atomically: `write` fills a temporary file beside it, which is then renamed.
-pub fn write_atomic(
-    path: &Path,
-    write: impl FnOnce(&mut BufWriter<fs::File>) -> std::io::Result<()>,
-) -> std::io::Result<()> {
-    let tmp = temporary_path(path);
-    let result = (|| {
-        let file = fs::File::create(&tmp)?;
-        let mut w = BufWriter::with_capacity(1 << 20, file);
-        write(&mut w)?;
-        let file = w.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// Writes one trace row as CSV (every value in Rust's shortest round-trip `{:e}` form).
-fn write_row(w: &mut impl Write, row: impl IntoIterator<Item = f64>) -> std::io::Result<()> {
-    for (i, v) in row.into_iter().enumerate() {
-        if i > 0 {
-            w.write_all(b",")?;
-        }
-        write!(w, "{v:e}")?;
-    }
-    w.write_all(b"\n")
-}
-
 /// Writes an in-memory trace as CSV.
 pub fn write_trace(path: &Path, out: &RunOutput) -> std::io::Result<()> {
     write_atomic(path, |w| {
@@ -171,73 +129,6 @@ pub fn write_trace(path: &Path, out: &RunOutput) -> std::io::Result<()> {
         }
         Ok(())
     })
-}
-
-/// A recorder that streams the trace to `trace.csv` as the run flies (memory does not grow with
-/// the run): rows go to a temporary file beside the target, renamed into place by
-/// [`CsvTrace::finish`]; the first write error stops the writing and is returned there. Dropped
-/// without `finish` (an error, a kill), it removes its temporary file.
-pub struct CsvTrace {
-    path: PathBuf,
-    tmp: PathBuf,
-    w: Option<BufWriter<fs::File>>,
-    error: Option<std::io::Error>,
-    row: Vec<f64>,
-}
-
-impl CsvTrace {
-    /// Starts `path` with the header `columns`.
-    pub fn create(path: &Path, columns: &[String]) -> std::io::Result<Self> {
-        let tmp = temporary_path(path);
-        let file = fs::File::create(&tmp)?;
-        let mut w = BufWriter::with_capacity(1 << 20, file);
-        let mut t = CsvTrace {
-            path: path.to_path_buf(),
-            tmp,
-            w: None,
-            error: None,
-            row: Vec::with_capacity(columns.len()),
-        };
-        if let Err(e) = writeln!(w, "{}", columns.join(",")) {
-            return Err(e);
-        }
-        t.w = Some(w);
-        Ok(t)
-    }
-
-    /// Flushes, syncs and renames the file into place.
-    pub fn finish(mut self) -> std::io::Result<PathBuf> {
-        if let Some(e) = self.error.take() {
-            return Err(e);
-        }
-        let w = self.w.take().ok_or_else(|| std::io::Error::other("trace already closed"))?;
-        let file = w.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        fs::rename(&self.tmp, &self.path)?;
-        Ok(self.path.clone())
-    }
-}
-
-impl Drop for CsvTrace {
-    fn drop(&mut self) {
-        if self.w.is_some() {
-            self.w = None;
-            let _ = fs::remove_file(&self.tmp);
-        }
-    }
-}
-
-impl<S: hsv_core::StateVector> hsv_sim::Recorder<S> for CsvTrace {
-    fn record(&mut self, sample: &hsv_sim::Sample<'_, S>) {
-        let (Some(w), None) = (&mut self.w, &self.error) else {
-            return;
-        };
-        self.row.clear();
-        sample.for_each_value(|v| self.row.push(v));
-        if let Err(e) = write_row(w, self.row.iter().copied()) {
-            self.error = Some(e);
-        }
-    }
 }
 
 /// Writes `summary.json`.
@@ -282,23 +173,21 @@ pub fn write_outputs_with<E: From<std::io::Error>>(
     Ok((trace, summary))
 }
 
-/// Flies `sim` with its trace streamed to `dir/trace.csv`, then writes the outputs of
-/// `before_summary(dir, run)` (figures, say) and `summary.json` last. A `summary.json` left in
-/// `dir` by an earlier run is removed first, so at every instant `dir` holds either no summary or
-/// the summary of complete outputs; an error (or a kill) leaves no summary and no partial trace.
-/// The returned run has no trace in memory (`columns` names the file's).
-pub fn fly_to_dir<P, C, R, E>(
+/// Flies a scenario with its trace streamed to `dir/trace.csv` (memory does not grow with the
+/// run), then writes the outputs of `before_summary(dir, run)` (figures, say) and `summary.json`
+/// last. A `summary.json` left in `dir` by an earlier run is removed first, so at every instant
+/// `dir` holds either no summary or the summary of complete outputs; an error (or a kill) leaves no
+/// summary and no partial trace. The controller is built before anything is written. The returned
+/// run has no trace in memory (`columns` names the file's).
+pub fn run_to_dir<E>(
     dir: &Path,
     s: &Settings,
-    sim: &mut hsv_sim::Simulation<P, C, R>,
     before_summary: impl FnOnce(&Path, &RunOutput) -> Result<(), E>,
 ) -> Result<RunOutput, E>
 where
-    P: hsv_core::FlightPlant,
-    C: hsv_core::FlightController,
-    R: hsv_sim::ReferenceGenerator,
-    E: From<std::io::Error>,
+    E: From<std::io::Error> + From<crate::error::RunError>,
 {
+    let controller = crate::runner::build_controller(s).map_err(crate::error::RunError::from)?;
     fs::create_dir_all(dir)?;
     let summary = dir.join("summary.json");
     match fs::remove_file(&summary) {
@@ -306,18 +195,11 @@ where
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
         Err(e) => return Err(e.into()),
     }
-    let columns = sim.columns();
-    let mut trace = CsvTrace::create(&dir.join("trace.csv"), &columns)?;
-    let (outcome, wall) = crate::runner::run_timed(sim, &mut trace);
-    trace.finish()?;
-    let mut out = RunOutput::from_outcome(
-        sim.plant(),
-        outcome,
-        sim.controller().name(),
-        hsv_sim::MemoryTrace::default(),
-        wall,
-    );
-    out.columns = columns;
+    let out = s.plant.fly(
+        &crate::runner::plant_context(s),
+        crate::runner::loop_parts(s, controller),
+        crate::fly::Sink::Csv(&dir.join("trace.csv")),
+    )?;
     before_summary(dir, &out)?;
     write_summary(&summary, &Summary::new(s, &out))?;
     Ok(out)

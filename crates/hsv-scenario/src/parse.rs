@@ -34,13 +34,8 @@ pub fn utf8_text(bytes: &[u8]) -> Result<&str, Problem> {
     })
 }
 
-/// Parses `text` as a TOML table, applies `overrides`, and deserializes it into `T`, collecting
-/// every structural problem (see the module docs). `Ok` carries the document as well, so that
-/// semantic checks can ask which keys were given ([`is_given`]).
-pub fn deserialize_all<T: DeserializeOwned>(
-    text: &str,
-    overrides: &[String],
-) -> Result<(T, toml::Table), Vec<Problem>> {
+/// Parses `text` as a TOML table and applies `overrides`: the document every later step reads.
+pub fn document(text: &str, overrides: &[String]) -> Result<toml::Table, Vec<Problem>> {
     let mut doc: toml::Table = toml::from_str(text).map_err(|e| {
         vec![Problem {
             key: String::new(),
@@ -49,7 +44,7 @@ pub fn deserialize_all<T: DeserializeOwned>(
             structural: true,
         }]
     })?;
-    crate::file::apply_overrides(&mut doc, overrides).map_err(|m| {
+    apply_overrides(&mut doc, overrides).map_err(|m| {
         vec![Problem {
             key: String::new(),
             location: None,
@@ -57,9 +52,58 @@ pub fn deserialize_all<T: DeserializeOwned>(
             structural: true,
         }]
     })?;
+    Ok(doc)
+}
+
+/// Parses `text` as a TOML table, applies `overrides`, and deserializes it into `T`, collecting
+/// every structural problem (see the module docs). `Ok` carries the document as well, so that
+/// semantic checks can ask which keys were given ([`is_given`]).
+pub fn deserialize_all<T: DeserializeOwned>(
+    text: &str,
+    overrides: &[String],
+) -> Result<(T, toml::Table), Vec<Problem>> {
+    let doc = document(text, overrides)?;
+    let v = deserialize_table(doc.clone(), "", &Source::new(Some(text), overrides))?;
+    Ok((v, doc))
+}
+
+/// Where a table came from: the file's text (to locate keys) and the `--set` overrides applied
+/// (to say that a problem comes from one).
+#[derive(Debug, Clone, Copy)]
+pub struct Source<'a> {
+    /// The file's text, when there is one.
+    pub text: Option<&'a str>,
+    /// The `--set key=value` overrides applied to the document.
+    pub overrides: &'a [String],
+}
+
+impl<'a> Source<'a> {
+    /// A source.
+    pub fn new(text: Option<&'a str>, overrides: &'a [String]) -> Self {
+        Source { text, overrides }
+    }
+}
+
+/// Deserializes the table found at the dotted key `prefix` of a document (`""`: the whole
+/// document) into `T`, collecting every structural problem with its full key, located in the
+/// source text where it occurs there (see the module docs). Component kinds of the registry read
+/// their parameter tables with it.
+pub fn deserialize_table<T: DeserializeOwned>(
+    mut doc: toml::Table,
+    prefix: &str,
+    source: &Source<'_>,
+) -> Result<T, Vec<Problem>> {
+    let overrides = source.overrides;
+    let full = |k: &str| -> String {
+        match (prefix.is_empty(), k.is_empty()) {
+            (true, _) => k.to_string(),
+            (false, true) => prefix.to_string(),
+            (false, false) => format!("{prefix}.{k}"),
+        }
+    };
     // fast path: a good document deserializes directly
     if let Ok(v) = T::deserialize(doc.clone()) {
-        return Ok((v, doc));
+        return Ok(v);
     }
     let overridden: Vec<&str> = overrides
         .iter()
@@ -69,8 +113,10 @@ pub fn deserialize_all<T: DeserializeOwned>(
     for round in 0..MAX_STRUCTURAL {
         // the original text on the first round without overrides (exact spans); afterwards the
         // document as TOML (keys located back in the original text where they occur there)
-        let exact = round == 0 && overrides.is_empty();
-        let shown = if exact {
+        let exact_text = source
+            .text
+            .filter(|_| round == 0 && overrides.is_empty() && prefix.is_empty());
+        let shown = if let Some(text) = exact_text {
             text.to_string()
         } else {
             match toml::to_string(&doc) {
@@ -91,26 +137,42 @@ pub fn deserialize_all<T: DeserializeOwned>(
             Err(e) => e,
         };
         let message = err.message().trim().to_string();
-        let mut key = err.span().and_then(|s| key_at(&shown, s.start));
-        let location = if exact {
-            err.span().map(|s| line_col(text, s.start))
-        } else {
-            key.as_deref().and_then(|k| locate_key(text, k))
-        };
         let missing = missing_field(&message).map(str::to_string);
+        let mut key = match &missing {
+            // the span is the enclosing table: name the table, then the key itself
+            Some(field) => {
+                let table = err
+                    .span()
+                    .map(|s| table_at(&shown, s.start))
+                    .unwrap_or_default();
+                Some(full(&if table.is_empty() {
+                    field.clone()
+                } else {
+                    format!("{table}.{field}")
+                }))
+            }
+            None => err
+                .span()
+                .and_then(|s| key_at(&shown, s.start))
+                .map(|k| full(&k)),
+        };
+        let location = match exact_text {
+            Some(text) if missing.is_none() => err.span().map(|s| line_col(text, s.start)),
+            _ => key
+                .as_deref()
+                .and_then(|k| source.text.and_then(|t| locate_key(t, k))),
+        };
         let mut message = improve(&message);
         if let Some(field) = &missing {
-            // the span is the enclosing table: name the key itself
-            key = Some(match key {
-                Some(table) if !table.is_empty() => format!("{table}.{field}"),
-                _ => field.clone(),
-            });
             message = format!("missing required key `{field}`");
         }
         if let Some(k) = &key {
             if let Some(o) = overridden.iter().find(|o| **o == k.as_str()) {
                 message.push_str(&format!(" (from --set {o}=…)"));
             }
+        }
+        if key.is_none() && !prefix.is_empty() {
+            key = Some(prefix.to_string());
         }
         problems.push(Problem {
             key: key.clone().unwrap_or_default(),
@@ -121,8 +183,14 @@ pub fn deserialize_all<T: DeserializeOwned>(
         // a missing key ends the search; a wrongly typed value is replaced by a placeholder of the
         // expected type (so that a required key does not turn into a missing one); an unknown key
         // is removed; then look for the next problem
-        let fixed = match (&missing, &key) {
-            (None, Some(k)) => match placeholder(err.message()) {
+        let relative = key.as_deref().map(|k| {
+            k.strip_prefix(prefix)
+                .map(|r| r.trim_start_matches('.'))
+                .unwrap_or(k)
+                .to_string()
+        });
+        let fixed = match (&missing, &relative) {
+            (None, Some(k)) if !k.is_empty() => match placeholder(err.message()) {
                 Some(v) => replace_key(&mut doc, k, v),
                 None => remove_key(&mut doc, k),
             },
@@ -145,6 +213,61 @@ pub fn deserialize_all<T: DeserializeOwned>(
         });
     }
     Err(problems)
+}
+
+/// Whether `--set` takes a value that is not TOML as a plain string (`kind=elm`,
+/// `vehicle=../vehicles/x.toml`): yes unless it looks like a malformed number (a digit, or a sign
+/// then a digit or a dot, first) or a malformed array, table or quoted string.
+fn is_bare_word(v: &str) -> bool {
+    let mut c = v.chars();
+    match (c.next(), c.next()) {
+        (None, _) => false,
+        (Some(d), _) if d.is_ascii_digit() => false,
+        (Some('+' | '-'), Some(d)) if d.is_ascii_digit() || d == '.' => false,
+        (Some('[' | '{' | '"' | '\''), _) => false,
+        _ => true,
+    }
+}
+
+/// Applies `key=value` overrides (dotted keys, TOML values; a bare word is taken as a string) to a
+/// parsed TOML document.
+pub fn apply_overrides(doc: &mut toml::Table, overrides: &[String]) -> Result<(), String> {
+    for o in overrides {
+        let (key, value) = o
+            .split_once('=')
+            .ok_or_else(|| format!("--set {o}: expected key=value"))?;
+        let key = key.trim();
+        let value = value.trim();
+        let parsed: toml::Value = match toml::from_str::<toml::Table>(&format!("x = {value}")) {
+            Ok(mut t) => t
+                .remove("x")
+                .unwrap_or(toml::Value::String(value.to_string())),
+            // a bare word (`kind=elm`) is a string; anything else that is not TOML is an error
+            Err(_) if is_bare_word(value) => toml::Value::String(value.to_string()),
+            Err(e) => {
+                return Err(format!(
+                    "--set {o}: key `{key}`: `{value}` is not a TOML value ({}); quote strings, \
+                     integers are 64-bit signed",
+                    e.message().trim()
+                ));
+            }
+        };
+        let parts: Vec<&str> = key.split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(format!("--set {o}: empty key segment"));
+        }
+        let mut table = &mut *doc;
+        for p in &parts[..parts.len() - 1] {
+            let entry = table
+                .entry(p.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            table = entry
+                .as_table_mut()
+                .ok_or_else(|| format!("--set {o}: `{p}` is not a table"))?;
+        }
+        table.insert(parts[parts.len() - 1].to_string(), parsed);
+    }
+    Ok(())
 }
 
 /// Whether the dotted key (`controller.smpc.td.gamma.r`, `disturbance[0].slope`) is present in the
@@ -331,6 +454,27 @@ pub fn key_at(text: &str, offset: usize) -> Option<String> {
     None
 }
 
+/// The dotted name of the table in force at byte `offset` of a TOML text (`""`: the top level).
+fn table_at(text: &str, offset: usize) -> String {
+    let offset = offset.min(text.len());
+    let mut table = String::new();
+    let mut pos = 0usize;
+    for raw in text.split_inclusive('\n') {
+        if pos > offset {
+            break;
+        }
+        let line = raw.trim();
+        if line.starts_with('[') {
+            // the table header itself, or a later key of it
+            if let Some(k) = key_at(text, pos) {
+                table = k;
+            }
+        }
+        pos += raw.len();
+    }
+    table
+}
+
 /// `[a.b]` written after `[[a]]` entries belongs to the last entry: `a[n].b`.
 fn array_prefixed(name: &str, counts: &[(String, usize)]) -> String {
     for (k, n) in counts {
@@ -352,6 +496,21 @@ fn unquote_path(s: &str) -> String {
 
 /// Rewrites serde's unknown-field message into one that suggests the closest valid key.
 fn improve(message: &str) -> String {
+    if let Some(rest) = message.strip_prefix("unknown variant `") {
+        // serde: "unknown variant `x`, expected one of `a`, `b`" (or "expected `a` or `b`")
+        if let Some((found, tail)) = rest.split_once('`') {
+            let options: Vec<&str> = tail
+                .split('`')
+                .skip(1)
+                .step_by(2)
+                .filter(|s| !s.is_empty())
+                .collect();
+            if !options.is_empty() {
+                return one_of_message(found, &options);
+            }
+        }
+        return message.to_string();
+    }
     let Some(rest) = message.strip_prefix("unknown field `") else {
         return message.to_string();
     };

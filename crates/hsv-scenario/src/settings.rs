@@ -4,19 +4,19 @@
 use std::path::{Path, PathBuf};
 
 use hsv_aero::{CoefficientScaling, Vehicle};
-use hsv_baselines::{PpcBscParams, TsmcParams};
 use hsv_core::{Channel, InputLimits, RigidState};
-use hsv_sim::Envelope;
 use hsv_dynamics::{
-    DisturbanceShape, DisturbanceTerm, DisturbedChannel, NominalModel, Perturbations,
-    ScalingWindow, Trim, trim,
+    DisturbanceShape, DisturbanceTerm, DisturbedChannel, Perturbations, ScalingWindow, Trim, trim,
 };
-use hsv_observers::{ObserverKind, ObserverParams};
-use hsv_smpc::{ChannelGains, SmpcParams};
-use hsv_td::{DifferentiatorParams, TdParams};
+use hsv_sim::Envelope;
 
+use crate::checks::{Checks, num};
 use crate::error::{LoadError, Problem, locate_key};
 use crate::file::{self, ScenarioFile};
+use crate::parse::Source;
+use crate::registry::{
+    ControllerSpec, ObserverContext, ObserverSpec, PlantSpec, Registry, ScenarioContext,
+};
 use crate::vehicle::load_vehicle;
 
 /// The reference filter of spec §6.1.
@@ -44,48 +44,6 @@ pub struct InitialOffsets {
     pub alpha: f64,
     /// Added to γ \[rad\].
     pub gamma: f64,
-}
-
-/// The controller's kind as spelled in scenario files.
-pub fn controller_label(c: &ControllerChoice) -> &'static str {
-    match c {
-        ControllerChoice::Smpc { .. } => "smpc",
-        ControllerChoice::Tsmc { .. } => "tsmc",
-        ControllerChoice::PpcBsc { .. } => "ppc-bsc",
-        ControllerChoice::OpenLoop { .. } => "open-loop",
-    }
-}
-
-/// Which controller runs.
-#[derive(Debug, Clone, PartialEq)]
-#[allow(clippy::large_enum_variant)] // one value per run; boxing buys nothing
-pub enum ControllerChoice {
-    /// The paper's SMPC, with the elevator reference of f_γ.
-    Smpc {
-        /// Gains.
-        params: SmpcParams,
-        /// `None`: fixed at the trim elevator; `Some(τ)`: low-pass with time constant τ [s].
-        elevator_low_pass_tau: Option<f64>,
-    },
-    /// Terminal sliding mode control (`hsv-baselines`).
-    Tsmc {
-        /// Gains.
-        params: TsmcParams,
-        /// As for [`ControllerChoice::Smpc`].
-        elevator_low_pass_tau: Option<f64>,
-    },
-    /// Prescribed performance control with backstepping (`hsv-baselines`).
-    PpcBsc {
-        /// Gains.
-        params: PpcBscParams,
-        /// As for [`ControllerChoice::Smpc`].
-        elevator_low_pass_tau: Option<f64>,
-    },
-    /// Trim input plus elevator pulses (t_start [s], t_end [s], amplitude [rad]).
-    OpenLoop {
-        /// Pulses.
-        elevator_steps: Vec<(f64, f64, f64)>,
-    },
 }
 
 /// A fully validated scenario.
@@ -119,10 +77,14 @@ pub struct Settings {
     pub limits: InputLimits,
     /// Envelope (radians inside).
     pub envelope: Envelope,
-    /// Controller.
-    pub controller: ControllerChoice,
-    /// Observers for V, γ, α, q.
-    pub observers: [ObserverParams; 4],
+    /// The truth plant's kind and parameters (`[plant]`, default `fahv`).
+    pub plant: PlantSpec,
+    /// The controller's kind and parameters (`[controller]`).
+    pub controller: ControllerSpec,
+    /// δe⁻ of f_γ: `None` for the trim elevator, `Some(τ)` for a low-pass of time constant τ \[s\].
+    pub elevator_low_pass_tau: Option<f64>,
+    /// The observers of V, γ, α, q (`[observer.*]`).
+    pub observers: [ObserverSpec; 4],
     /// Truth-plant perturbations.
     pub perturbations: Perturbations,
     /// Standard deviations of the measurement noise, each in its component's unit (V ft/s, γ rad,
@@ -151,94 +113,6 @@ impl Settings {
     }
 }
 
-pub(crate) struct Checker<'a> {
-    text: Option<&'a str>,
-    /// The parsed document, to tell given keys from defaulted ones.
-    doc: Option<&'a toml::Table>,
-    problems: Vec<Problem>,
-}
-
-impl Checker<'_> {
-    pub(crate) fn push(&mut self, key: &str, message: String) {
-        let location = self.text.and_then(|t| locate_key(t, key));
-        self.problems.push(Problem {
-            key: key.to_string(),
-            location,
-            message,
-            structural: false,
-        });
-    }
-    /// Whether the file (after `--set`) gives this key; false when the document is unknown.
-    fn given(&self, key: &str) -> bool {
-        self.doc.is_some_and(|d| crate::parse::is_given(d, key))
-    }
-    /// Rejects each of `keys` (relative to `table`) that the file gives although it has no effect.
-    fn unused(&mut self, table: &str, keys: &[&str], why: &str) {
-        for k in keys {
-            let key = format!("{table}.{k}");
-            if self.given(&key) {
-                self.push(&key, format!("has no effect {why}; remove it"));
-            }
-        }
-    }
-    /// An enumerated string: one of `options`, with a suggestion for a near miss.
-    fn one_of(&mut self, key: &str, found: &str, options: &[&str]) {
-        self.push(key, crate::parse::one_of_message(found, options));
-    }
-    fn finite(&mut self, key: &str, v: f64) -> bool {
-        if v.is_finite() {
-            true
-        } else {
-            self.push(key, format!("expected a finite number, found {}", num(v)));
-            false
-        }
-    }
-    fn positive(&mut self, key: &str, v: f64) -> bool {
-        if v.is_finite() && v > 0.0 {
-            true
-        } else {
-            self.push(
-                key,
-                format!("expected a finite number > 0, found {}", num(v)),
-            );
-            false
-        }
-    }
-    fn range(&mut self, key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> bool {
-        if v.is_finite() && v >= lo && v <= hi {
-            true
-        } else {
-            self.push(
-                key,
-                format!("expected {lo} to {hi} {unit}, found {}", num(v)),
-            );
-            false
-        }
-    }
-    /// `k` plant steps of `dt` make `period`, k ≥ 1 whole.
-    fn multiple(&mut self, key: &str, period: f64, dt: f64) -> usize {
-        if !(period.is_finite() && period > 0.0 && dt > 0.0) {
-            self.push(
-                key,
-                format!("expected a finite number > 0, found {}", num(period)),
-            );
-            return 1;
-        }
-        let k = (period / dt).round();
-        if k < 1.0 || ((k * dt - period) / period).abs() > 1e-9 {
-            self.push(
-                key,
-                format!(
-                    "expected a whole multiple of run.dt-s = {dt}, found {}",
-                    num(period)
-                ),
-            );
-            return 1;
-        }
-        k as usize
-    }
-}
-
 /// Loads a scenario file with `--set` overrides and validates it.
 pub fn load_scenario(path: &Path, overrides: &[String]) -> Result<Settings, LoadError> {
     let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
@@ -252,8 +126,19 @@ pub fn load_scenario(path: &Path, overrides: &[String]) -> Result<Settings, Load
     parse_scenario(text, path, overrides)
 }
 
-/// Parses and validates scenario text; `path` locates the vehicle file and names the file in errors.
+/// Parses and validates scenario text with the installed registry ([`Registry::installed`]);
+/// `path` locates the vehicle file and names the file in errors.
 pub fn parse_scenario(
+    text: &str,
+    path: &Path,
+    overrides: &[String],
+) -> Result<Settings, LoadError> {
+    parse_scenario_with(Registry::installed(), text, path, overrides)
+}
+
+/// [`parse_scenario`] with a given registry.
+pub fn parse_scenario_with(
+    registry: &Registry,
     text: &str,
     path: &Path,
     overrides: &[String],
@@ -262,8 +147,16 @@ pub fn parse_scenario(
         path: path.to_path_buf(),
         problems,
     };
-    let (file, doc): (ScenarioFile, toml::Table) =
-        crate::parse::deserialize_all(text, overrides).map_err(invalid)?;
+    let source = Source::new(Some(text), overrides);
+    let doc = crate::parse::document(text, overrides).map_err(invalid)?;
+    let file: ScenarioFile = match crate::parse::deserialize_table(doc.clone(), "", &source) {
+        Ok(f) => f,
+        Err(mut problems) => {
+            // the components' tables are read on their own: report their shape problems too
+            problems.extend(component_shapes(registry, &doc, &source));
+            return Err(invalid(problems));
+        }
+    };
     let base = path.parent().unwrap_or(Path::new("."));
     let vehicle_path = base.join(&file.vehicle);
     let vehicle = load_vehicle(&vehicle_path).map_err(|e| match e {
@@ -280,10 +173,12 @@ pub fn parse_scenario(
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "scenario".into())
     });
+    let mut c = Checks::new(Some(text), Some(&doc));
     validate(
+        registry,
+        &source,
         file,
-        Some(text),
-        Some(&doc),
+        &mut c,
         path,
         name,
         vehicle_path,
@@ -291,21 +186,235 @@ pub fn parse_scenario(
     )
 }
 
+/// The shape (structural) problems of the component tables of a document whose other sections
+/// have structural problems of their own.
+fn component_shapes(registry: &Registry, doc: &toml::Table, source: &Source<'_>) -> Vec<Problem> {
+    let mut out = Vec::new();
+    let table = |v: Option<&toml::Value>| v.and_then(|v| v.as_table()).cloned();
+    if let Some(mut ctl) = table(doc.get("controller")) {
+        if let Some(kind) = ctl.get("kind").and_then(|k| k.as_str()).map(str::to_string) {
+            if let Some(t) = table(ctl.remove(&kind).as_ref()) {
+                out.extend(registry.controller_shape(
+                    &kind,
+                    t,
+                    &format!("controller.{kind}"),
+                    source,
+                ));
+            }
+        }
+    }
+    if let Some(obs) = table(doc.get("observer")) {
+        for (ch, v) in obs {
+            if let Some(mut t) = table(Some(&v)) {
+                let kind = match t.remove("kind") {
+                    Some(toml::Value::String(k)) => k,
+                    _ => "none".into(),
+                };
+                out.extend(registry.observer_shape(&kind, t, &format!("observer.{ch}"), source));
+            }
+        }
+    }
+    if let Some(mut t) = table(doc.get("plant")) {
+        let kind = match t.remove("kind") {
+            Some(toml::Value::String(k)) => k,
+            _ => "fahv".into(),
+        };
+        out.extend(registry.plant_shape(&kind, t, "plant", source));
+    }
+    out
+}
+
+/// Takes the string `kind` out of a component table (`default` when absent).
+fn take_kind(
+    t: &mut toml::Table,
+    key: &str,
+    default: Option<&str>,
+    c: &mut Checks,
+) -> Option<String> {
+    match t.remove("kind") {
+        Some(toml::Value::String(k)) => Some(k),
+        Some(other) => {
+            c.push_structural(
+                key,
+                format!("invalid type: {}, expected a string", other.type_str()),
+            );
+            None
+        }
+        None => match default {
+            Some(d) => Some(d.to_string()),
+            None => {
+                c.push_structural(key, "missing required key `kind`".into());
+                None
+            }
+        },
+    }
+}
+
+/// `[controller]`: the kind, the shared keys, the kind's own table.
+fn read_controller(
+    registry: &Registry,
+    table: &toml::Table,
+    source: &Source<'_>,
+    ctx: &ScenarioContext<'_>,
+    c: &mut Checks,
+) -> (Option<ControllerSpec>, Option<f64>) {
+    let mut t = table.clone();
+    let kind = take_kind(&mut t, "controller.kind", None, c);
+    let kind_table = match kind.as_deref().and_then(|k| t.remove(k)) {
+        Some(toml::Value::Table(kt)) => Some(kt),
+        Some(other) => {
+            let k = kind.as_deref().unwrap_or_default();
+            c.push_structural(
+                &format!("controller.{k}"),
+                format!("invalid type: {}, expected a table", other.type_str()),
+            );
+            None
+        }
+        None => None,
+    };
+    // tables of the other registered kinds have no effect
+    for other in registry.controller_kinds() {
+        if t.remove(other).is_some() {
+            c.push(
+                &format!("controller.{other}"),
+                format!(
+                    "a [controller.{other}] table needs controller.kind = \"{other}\", found `{}`",
+                    kind.as_deref().unwrap_or("?")
+                ),
+            );
+        }
+    }
+    // the shared keys (the kind was taken out: put it back for the struct)
+    if let Some(k) = &kind {
+        t.insert("kind".into(), toml::Value::String(k.clone()));
+    }
+    let common = match crate::parse::deserialize_table::<file::ControllerCommonFile>(
+        t,
+        "controller",
+        source,
+    ) {
+        Ok(f) => Some(f),
+        Err(p) => {
+            c.extend(p);
+            None
+        }
+    };
+    let tau = common.as_ref().and_then(|f| match f.elevator_reference {
+        file::ElevatorReferenceKind::Trim => {
+            c.unused(
+                "controller",
+                &["elevator-reference-tau-s"],
+                "with elevator-reference = \"trim\"",
+            );
+            None
+        }
+        file::ElevatorReferenceKind::LowPass => {
+            c.positive(
+                "controller.elevator-reference-tau-s",
+                f.elevator_reference_tau_s,
+            );
+            Some(f.elevator_reference_tau_s)
+        }
+    });
+    let Some(kind) = kind else {
+        return (None, tau);
+    };
+    if kind_table.is_none() && registry.controller_table_required(&kind) {
+        c.push(
+            &format!("controller.{kind}"),
+            format!("controller.kind = \"{kind}\" needs a [controller.{kind}] table"),
+        );
+        return (None, tau);
+    }
+    let n = c.problems().len();
+    let spec = registry.read_controller(
+        &kind,
+        "controller.kind",
+        kind_table.unwrap_or_default(),
+        &format!("controller.{kind}"),
+        source,
+        ctx,
+        c,
+    );
+    c.name_unknown_keys(n, &format!("controller kind `{kind}`"));
+    (spec, tau)
+}
+
+/// `[observer.v|gamma|alpha|q]`.
+fn read_observers(
+    registry: &Registry,
+    f: &file::ObserversFile,
+    controller: Option<&ControllerSpec>,
+    source: &Source<'_>,
+    c: &mut Checks,
+) -> [Option<ObserverSpec>; 4] {
+    let tables = [
+        ("v", Channel::V, &f.v),
+        ("gamma", Channel::Gamma, &f.gamma),
+        ("alpha", Channel::Alpha, &f.alpha),
+        ("q", Channel::Q, &f.q),
+    ];
+    tables.map(|(name, channel, table)| {
+        let mut t = table.clone().unwrap_or_default();
+        let kind_key = format!("observer.{name}.kind");
+        let kind = take_kind(&mut t, &kind_key, Some("none"), c)?;
+        if let Some(ctl) = controller.filter(|ctl| !ctl.uses_observers()) {
+            if kind != "none" {
+                c.push(
+                    &kind_key,
+                    format!(
+                        "controller.kind = \"{}\" uses no disturbance observer: expected `none`, found `{kind}`",
+                        ctl.kind()
+                    ),
+                );
+            }
+        }
+        let horizon = controller
+            .and_then(|ctl| ctl.horizon(channel))
+            .unwrap_or_else(|| hsv_elm::nominal_prediction_horizon(channel));
+        let ctx = ObserverContext { channel, horizon };
+        let n = c.problems().len();
+        let spec = registry.read_observer(
+            &kind,
+            &kind_key,
+            t,
+            &format!("observer.{name}"),
+            source,
+            &ctx,
+            c,
+        );
+        c.name_unknown_keys(n, &format!("observer kind `{kind}`"));
+        spec
+    })
+}
+
+/// `[plant]` (default `kind = "fahv"`).
+fn read_plant(
+    registry: &Registry,
+    table: Option<&toml::Table>,
+    source: &Source<'_>,
+    ctx: &ScenarioContext<'_>,
+    c: &mut Checks,
+) -> Option<PlantSpec> {
+    let mut t = table.cloned().unwrap_or_default();
+    let kind = take_kind(&mut t, "plant.kind", Some("fahv"), c)?;
+    let n = c.problems().len();
+    let spec = registry.read_plant(&kind, "plant.kind", t, "plant", source, ctx, c);
+    c.name_unknown_keys(n, &format!("plant kind `{kind}`"));
+    spec
+}
+
 #[allow(clippy::too_many_arguments)]
 fn validate(
+    registry: &Registry,
+    source: &Source<'_>,
     f: ScenarioFile,
-    text: Option<&str>,
-    doc: Option<&toml::Table>,
+    c: &mut Checks,
     path: &Path,
     name: String,
     vehicle_path: PathBuf,
     vehicle: Vehicle,
 ) -> Result<Settings, LoadError> {
-    let mut c = Checker {
-        text,
-        doc,
-        problems: Vec::new(),
-    };
     // [run]
     let r = &f.run;
     c.positive("run.t-final-s", r.t_final_s);
@@ -322,7 +431,7 @@ fn validate(
     let dt = if dt_ok { r.dt_s } else { 1e-3 };
     let control_every = c.multiple("run.control-period-s", r.control_period_s.unwrap_or(dt), dt);
     let record_every = c.multiple("run.record-period-s", r.record_period_s, dt);
-    periods_inside_run(&mut c, r);
+    periods_inside_run(c, r);
     // the run ends at a whole number of steps: t-final must be one
     if dt_ok && r.t_final_s.is_finite() && r.t_final_s > 0.0 && r.t_final_s / dt <= 1e9 {
         c.multiple("run.t-final-s", r.t_final_s, dt);
@@ -504,48 +613,32 @@ fn validate(
     }
 
     if let Some(t) = &trim_result {
-        envelope_contains_start(&mut c, t, i, rf, e);
+        envelope_contains_start(c, t, i, rf, e);
     }
 
-    // [controller]
-    unused_controller_tables(&mut c, &f.controller);
-    let controller = controller_choice(
-        &f.controller,
-        r.t_final_s,
-        &mut c,
-        &vehicle,
-        trim_result.as_ref(),
-    );
-    crate::baselines::check_tables_and_observers(&f, &mut c);
-    // [observer]
-    let t_pred = |ch: Channel| match &controller {
-        Some(ControllerChoice::Smpc { params, .. }) => params.gains(ch).t_pred,
-        _ => hsv_elm::nominal_prediction_horizon(ch),
+    // [controller], [observer.*], [plant]: the registry's kinds
+    let ctx = ScenarioContext {
+        vehicle: &vehicle,
+        trim: trim_result.as_ref(),
+        dt,
+        t_final: r.t_final_s,
+        limits: InputLimits {
+            phi: (l.phi_min, l.phi_max),
+            delta_e: (
+                l.delta_e_min_deg.to_radians(),
+                l.delta_e_max_deg.to_radians(),
+            ),
+        },
     };
-    let observers = [
-        observer_params("v", Channel::V, &f.observer.v, t_pred(Channel::V), &mut c),
-        observer_params(
-            "gamma",
-            Channel::Gamma,
-            &f.observer.gamma,
-            t_pred(Channel::Gamma),
-            &mut c,
-        ),
-        observer_params(
-            "alpha",
-            Channel::Alpha,
-            &f.observer.alpha,
-            t_pred(Channel::Alpha),
-            &mut c,
-        ),
-        observer_params("q", Channel::Q, &f.observer.q, t_pred(Channel::Q), &mut c),
-    ];
+    let (controller, elevator_low_pass_tau) =
+        read_controller(registry, &f.controller, source, &ctx, c);
+    let observers = read_observers(registry, &f.observer, controller.as_ref(), source, c);
+    let plant = read_plant(registry, f.plant.as_ref(), source, &ctx, c);
     // [[uncertainty]], [[disturbance]]
     let mut perturbations = Perturbations::default();
     for (n, u) in f.uncertainty.iter().enumerate() {
         let key = |k: &str| format!("uncertainty[{n}].{k}");
-        window(
-            &mut c,
+        c.window(
             &key("t-start-s"),
             &key("t-end-s"),
             u.t_start_s,
@@ -573,64 +666,52 @@ fn validate(
     }
     for (n, d) in f.disturbance.iter().enumerate() {
         let key = |k: &str| format!("disturbance[{n}].{k}");
-        window(
-            &mut c,
+        c.window(
             &key("t-start-s"),
             &key("t-end-s"),
             d.t_start_s,
             d.t_end_s,
             r.t_final_s,
         );
-        let channel = match d.channel.as_str() {
-            "v" => Some(DisturbedChannel::V),
-            "gamma" => Some(DisturbedChannel::Gamma),
-            "q" => Some(DisturbedChannel::Q),
-            other => {
-                c.one_of(&key("channel"), other, &["v", "gamma", "q"]);
-                None
-            }
+        let channel = match d.channel {
+            file::DisturbedChannelFile::V => DisturbedChannel::V,
+            file::DisturbedChannelFile::Gamma => DisturbedChannel::Gamma,
+            file::DisturbedChannelFile::Q => DisturbedChannel::Q,
         };
         c.finite(&key("scale"), d.scale);
         c.finite(&key("amplitude"), d.amplitude);
         c.finite(&key("omega-rad-s"), d.omega_rad_s);
         c.finite(&key("phase-rad"), d.phase_rad);
         c.finite(&key("slope"), d.slope);
-        let shape = match d.shape.as_str() {
-            "constant" => Some(DisturbanceShape::Constant {
+        let shape = match d.shape {
+            file::ShapeKind::Constant => DisturbanceShape::Constant {
                 value: d.scale * d.amplitude,
-            }),
-            "sine" => Some(DisturbanceShape::Sine {
+            },
+            file::ShapeKind::Sine => DisturbanceShape::Sine {
                 amplitude: d.scale * d.amplitude,
                 omega: d.omega_rad_s,
                 phase: d.phase_rad,
-            }),
-            "ramp" => Some(DisturbanceShape::Ramp {
+            },
+            file::ShapeKind::Ramp => DisturbanceShape::Ramp {
                 slope: d.scale * d.slope,
-            }),
-            other => {
-                c.one_of(&key("shape"), other, &["constant", "sine", "ramp"]);
-                None
-            }
+            },
         };
-        let unused: &[&str] = match d.shape.as_str() {
-            "constant" => &["omega-rad-s", "phase-rad", "slope"],
-            "sine" => &["slope"],
-            "ramp" => &["amplitude", "omega-rad-s", "phase-rad"],
-            _ => &[],
+        let unused: &[&str] = match d.shape {
+            file::ShapeKind::Constant => &["omega-rad-s", "phase-rad", "slope"],
+            file::ShapeKind::Sine => &["slope"],
+            file::ShapeKind::Ramp => &["amplitude", "omega-rad-s", "phase-rad"],
         };
         c.unused(
             &format!("disturbance[{n}]"),
             unused,
-            &format!("for shape `{}`", d.shape),
+            &format!("for shape `{}`", d.shape.name()),
         );
-        if let (Some(channel), Some(shape)) = (channel, shape) {
-            perturbations.disturbances.push(DisturbanceTerm {
-                channel,
-                t_start: d.t_start_s,
-                t_end: d.t_end_s,
-                shape,
-            });
-        }
+        perturbations.disturbances.push(DisturbanceTerm {
+            channel,
+            t_start: d.t_start_s,
+            t_end: d.t_end_s,
+            shape,
+        });
     }
 
     // [noise]
@@ -650,10 +731,10 @@ fn validate(
         }
     }
 
-    if !c.problems.is_empty() {
+    if !c.problems().is_empty() {
         return Err(LoadError::Invalid {
             path: path.to_path_buf(),
-            problems: c.problems,
+            problems: c.take_problems(),
         });
     }
     let trim = trim_result.expect("trim present when no problem was found");
@@ -694,8 +775,10 @@ fn validate(
             gamma_abs: e.gamma_max_abs_deg.to_radians(),
             q_abs: e.q_max_abs_deg_s.to_radians(),
         },
+        plant: plant.expect("plant present when no problem was found"),
         controller: controller.expect("controller present when no problem was found"),
-        observers,
+        elevator_low_pass_tau,
+        observers: observers.map(|o| o.expect("observers present when no problem was found")),
         perturbations,
         noise: RigidState {
             v: nf.v_ft_s,
@@ -707,358 +790,12 @@ fn validate(
     })
 }
 
-fn window(c: &mut Checker, k0: &str, k1: &str, t0: f64, t1: f64, t_final: f64) {
-    if !(t0.is_finite() && t0 >= 0.0) {
-        c.push(k0, format!("expected a finite time >= 0 s, found {t0}"));
-        return;
-    }
-    if t0.is_finite() && t_final.is_finite() && t0 >= t_final {
-        c.push(
-            k0,
-            format!(
-                "expected a start inside the run (before run.t-final-s = {t_final}), found {t0}"
-            ),
-        );
-    }
-    if t1.is_nan() || t1 <= t0 {
-        c.push(
-            k1,
-            format!("expected an end after the start {t0} s, found {t1}"),
-        );
-    }
-}
-
-fn observer_params(
-    name: &str,
-    channel: Channel,
-    o: &file::ObserverFile,
-    t_pred: f64,
-    c: &mut Checker,
-) -> ObserverParams {
-    let key = |k: &str| format!("observer.{name}.{k}");
-    let Some(kind) = ObserverKind::from_name(&o.kind) else {
-        c.one_of(&key("kind"), &o.kind, &["none", "elm", "rbf", "eso"]);
-        return ObserverParams::None;
-    };
-    // keys that belong to another kind are an error, not silently ignored
-    let given: [(&str, bool, &[ObserverKind]); 12] = [
-        ("hidden", o.hidden.is_some(), &[ObserverKind::Elm]),
-        (
-            "learning-rate",
-            o.learning_rate.is_some(),
-            &[ObserverKind::Elm, ObserverKind::Rbf],
-        ),
-        ("input-scale", o.input_scale.is_some(), &[ObserverKind::Elm]),
-        (
-            "weight-range",
-            o.weight_range.is_some(),
-            &[ObserverKind::Elm],
-        ),
-        ("bias-range", o.bias_range.is_some(), &[ObserverKind::Elm]),
-        ("beta0", o.beta0.is_some(), &[ObserverKind::Elm]),
-        (
-            "leakage",
-            o.leakage.is_some(),
-            &[ObserverKind::Elm, ObserverKind::Rbf],
-        ),
-        ("beta-bound", o.beta_bound.is_some(), &[ObserverKind::Elm]),
-        ("centres", o.centres.is_some(), &[ObserverKind::Rbf]),
-        ("e-range", o.e_range.is_some(), &[ObserverKind::Rbf]),
-        ("width", o.width.is_some(), &[ObserverKind::Rbf]),
-        (
-            "bandwidth-rad-s",
-            o.bandwidth_rad_s.is_some(),
-            &[ObserverKind::Eso],
-        ),
-    ];
-    for (k, present, kinds) in given {
-        if present && !kinds.contains(&kind) {
-            c.push(
-                &key(k),
-                format!("not a parameter of observer kind `{}`", kind.name()),
-            );
-        }
-    }
-    let p = match kind {
-        ObserverKind::None => ObserverParams::None,
-        ObserverKind::Elm => {
-            let mut p = hsv_elm::ElmParams::for_channel(channel, t_pred);
-            p.hidden = o.hidden.unwrap_or(p.hidden);
-            // the documented default η = η_crit(n, T) follows an overridden n
-            p.learning_rate = o
-                .learning_rate
-                .unwrap_or_else(|| hsv_elm::critical_learning_rate(p.hidden, t_pred));
-            p.input_scale = o.input_scale.unwrap_or(p.input_scale);
-            p.weight_range = o.weight_range.unwrap_or(p.weight_range);
-            p.bias_range = o.bias_range.unwrap_or(p.bias_range);
-            p.beta0 = o.beta0.unwrap_or(p.beta0);
-            p.leakage = o.leakage.unwrap_or(p.leakage);
-            p.beta_bound = o.beta_bound.or(p.beta_bound);
-            ObserverParams::Elm(p)
-        }
-        ObserverKind::Rbf => {
-            let mut p = hsv_observers::RbfParams::for_channel(channel, t_pred);
-            p.centres = o.centres.unwrap_or(p.centres);
-            p.e_range = o.e_range.unwrap_or(p.e_range);
-            p.width = o.width.unwrap_or(p.width);
-            // the documented default η = η_crit(centres, T) follows overridden centres and widths
-            p.learning_rate = o
-                .learning_rate
-                .unwrap_or_else(|| p.critical_learning_rate(t_pred));
-            p.leakage = o.leakage.unwrap_or(p.leakage);
-            ObserverParams::Rbf(p)
-        }
-        ObserverKind::Eso => {
-            let mut p = hsv_observers::EsoParams::for_channel(channel, t_pred);
-            p.bandwidth = o.bandwidth_rad_s.unwrap_or(p.bandwidth);
-            ObserverParams::Eso(p)
-        }
-    };
-    if let Err(e) = p.check() {
-        c.push(&format!("observer.{name}"), e.to_string());
-    }
-    p
-}
-
-pub(crate) fn td_params(key: &str, t: &file::TdFile, c: &mut Checker) -> DifferentiatorParams {
-    match t.kind.as_str() {
-        "arctan" => c.unused(key, &["tau-s"], "for the arctan differentiator"),
-        "first-order" => c.unused(
-            key,
-            &["r", "a1", "b1", "a2", "b2"],
-            "for the first-order differentiator",
-        ),
-        _ => {}
-    }
-    match t.kind.as_str() {
-        "arctan" => {
-            for (k, v) in [
-                ("r", t.r),
-                ("a1", t.a1),
-                ("b1", t.b1),
-                ("a2", t.a2),
-                ("b2", t.b2),
-            ] {
-                c.positive(&format!("{key}.{k}"), v);
-            }
-            DifferentiatorParams::Arctan(TdParams {
-                r: t.r,
-                a1: t.a1,
-                b1: t.b1,
-                a2: t.a2,
-                b2: t.b2,
-            })
-        }
-        "first-order" => {
-            c.positive(&format!("{key}.tau-s"), t.tau_s);
-            DifferentiatorParams::FirstOrder { tau: t.tau_s }
-        }
-        other => {
-            c.one_of(&format!("{key}.kind"), other, &["arctan", "first-order"]);
-            DifferentiatorParams::default()
-        }
-    }
-}
-
-fn controller_choice(
-    f: &file::ControllerFile,
-    t_final: f64,
-    c: &mut Checker,
-    vehicle: &Vehicle,
-    trim: Option<&Trim>,
-) -> Option<ControllerChoice> {
-    match f.kind.as_str() {
-        "smpc" => {
-            let Some(s) = &f.smpc else {
-                c.push(
-                    "controller.smpc",
-                    "controller.kind = \"smpc\" needs a [controller.smpc] table".into(),
-                );
-                return None;
-            };
-            let model = NominalModel::new(vehicle.clone());
-            let x0 = trim.map(|t| hsv_dynamics::rigid(&t.state()));
-            let gains = |name: &str, g: &file::GainsFile, weighted: bool, c: &mut Checker| {
-                let key = |k: &str| format!("controller.smpc.{name}.{k}");
-                c.range(&key("c"), g.c, 1e-6, 1e3, "1/s");
-                c.range(&key("t-s"), g.t_s, 1e-4, 1e3, "s");
-                let r = match (g.r, g.lambda, weighted) {
-                    (Some(_), Some(_), _) => {
-                        c.push(&key("lambda"), "give either r or lambda, not both".into());
-                        0.0
-                    }
-                    (None, None, _) => 0.0,
-                    (r, lambda, false) => {
-                        let given = if lambda.is_some() { "lambda" } else { "r" };
-                        debug_assert!(r.is_some() || lambda.is_some());
-                        c.push(
-                            &key(given),
-                            format!("channel {name} has no control weight (only v and q do)"),
-                        );
-                        0.0
-                    }
-                    (Some(r), None, true) => {
-                        if !(r.is_finite() && r >= 0.0) {
-                            c.push(
-                                &key("r"),
-                                format!("expected a finite number >= 0, found {r}"),
-                            );
-                        }
-                        r
-                    }
-                    (None, Some(l), true) => {
-                        if !(l.is_finite() && l >= 0.0) {
-                            c.push(
-                                &key("lambda"),
-                                format!("expected a finite number >= 0, found {l}"),
-                            );
-                        }
-                        // R = λ T² g² at the initial condition (paper §4.3)
-                        match (&x0, trim) {
-                            (Some(x0), Some(t)) => {
-                                let gg = if name == "v" {
-                                    hsv_core::ControlModel::velocity(&model, x0, t.delta_e).g
-                                } else {
-                                    hsv_core::ControlModel::pitch(&model, x0, t.phi).g
-                                };
-                                l * g.t_s * g.t_s * gg * gg
-                            }
-                            _ => 0.0,
-                        }
-                    }
-                };
-                ChannelGains {
-                    c: g.c,
-                    t_pred: g.t_s,
-                    r,
-                }
-            };
-            let params = SmpcParams {
-                v: gains("v", &s.v, true, c),
-                h: gains("h", &s.h, false, c),
-                gamma: gains("gamma", &s.gamma, false, c),
-                alpha: gains("alpha", &s.alpha, false, c),
-                q: gains("q", &s.q, true, c),
-                td: [
-                    td_params("controller.smpc.td.gamma", &s.td.gamma, c),
-                    td_params("controller.smpc.td.alpha", &s.td.alpha, c),
-                    td_params("controller.smpc.td.q", &s.td.q, c),
-                ],
-                bumpless_start: s.bumpless_start,
-            };
-            if let (Some(x0), Some(t)) = (&x0, trim) {
-                for e in params.stability_violations(&model, x0, t.phi, t.delta_e) {
-                    let channel = match &e {
-                        hsv_smpc::SmpcError::Stability { channel, .. } => *channel,
-                        _ => "v",
-                    };
-                    let gains = if channel == "v" { &s.v } else { &s.q };
-                    let leaf = if gains.lambda.is_some() {
-                        "lambda"
-                    } else {
-                        "r"
-                    };
-                    c.push(&format!("controller.smpc.{channel}.{leaf}"), e.to_string());
-                }
-            }
-            Some(ControllerChoice::Smpc {
-                params,
-                elevator_low_pass_tau: elevator_tau(f, c),
-            })
-        }
-        "tsmc" => {
-            let params = crate::baselines::tsmc_params(&f.tsmc.clone().unwrap_or_default(), c);
-            Some(ControllerChoice::Tsmc {
-                params,
-                elevator_low_pass_tau: elevator_tau(f, c),
-            })
-        }
-        "ppc-bsc" => {
-            let params =
-                crate::baselines::ppc_bsc_params(&f.ppc_bsc.clone().unwrap_or_default(), c);
-            Some(ControllerChoice::PpcBsc {
-                params,
-                elevator_low_pass_tau: elevator_tau(f, c),
-            })
-        }
-        "open-loop" => {
-            let steps = f
-                .open_loop
-                .as_ref()
-                .map(|o| {
-                    o.elevator_step
-                        .iter()
-                        .enumerate()
-                        .map(|(n, s)| {
-                            let k =
-                                |x: &str| format!("controller.open-loop.elevator-step[{n}].{x}");
-                            c.finite(&k("t-start-s"), s.t_start_s);
-                            c.finite(&k("t-end-s"), s.t_end_s);
-                            if s.t_start_s.is_finite() && s.t_end_s.is_finite() {
-                                window(
-                                    c,
-                                    &k("t-start-s"),
-                                    &k("t-end-s"),
-                                    s.t_start_s,
-                                    s.t_end_s,
-                                    t_final,
-                                );
-                            }
-                            c.range(&k("amplitude-deg"), s.amplitude_deg, -20.0, 20.0, "deg");
-                            (s.t_start_s, s.t_end_s, s.amplitude_deg.to_radians())
-                        })
-                        .collect()
-                })
-                .unwrap_or_default();
-            Some(ControllerChoice::OpenLoop {
-                elevator_steps: steps,
-            })
-        }
-        other => {
-            c.one_of("controller.kind", other, CONTROLLER_KINDS);
-            None
-        }
-    }
-}
-
-/// The δe⁻ of f_γ: `None` for the trim elevator, `Some(τ)` for the low-pass.
-fn elevator_tau(f: &file::ControllerFile, c: &mut Checker) -> Option<f64> {
-    match f.elevator_reference.as_str() {
-        "trim" => {
-            c.unused(
-                "controller",
-                &["elevator-reference-tau-s"],
-                "with elevator-reference = \"trim\"",
-            );
-            None
-        }
-        "low-pass" => {
-            c.positive(
-                "controller.elevator-reference-tau-s",
-                f.elevator_reference_tau_s,
-            );
-            Some(f.elevator_reference_tau_s)
-        }
-        other => {
-            c.one_of(
-                "controller.elevator-reference",
-                other,
-                &["trim", "low-pass"],
-            );
-            None
-        }
-    }
-}
-
-/// The controller kinds a scenario may name.
-const CONTROLLER_KINDS: &[&str] = &["smpc", "tsmc", "ppc-bsc", "open-loop"];
-
 /// Upper bound of the φ limits [-]: spec §5 saturates at 0 ≤ φ ≤ 1 and notes Case 3 would need
 /// φ ≈ 1.5 at k = 1; 2 leaves room for such experiments and rejects typos like 10.
 const PHI_LIMIT_MAX: f64 = 2.0;
 
 /// The control and record periods are no longer than the run.
-fn periods_inside_run(c: &mut Checker, r: &file::RunFile) {
+fn periods_inside_run(c: &mut Checks, r: &file::RunFile) {
     if !r.t_final_s.is_finite() {
         return;
     }
@@ -1082,7 +819,7 @@ fn periods_inside_run(c: &mut Checker, r: &file::RunFile) {
 /// The initial state (trim plus offsets) and the commands lie inside the envelope: otherwise the
 /// run would end at t = 0 or chase a reference it must leave the envelope to reach.
 fn envelope_contains_start(
-    c: &mut Checker,
+    c: &mut Checks,
     t: &Trim,
     i: &file::InitialFile,
     rf: &file::ReferenceFile,
@@ -1145,30 +882,5 @@ fn envelope_contains_start(
                 format!("{what} = {v} {unit} lies outside the envelope [{lo}, {hi}] {unit}"),
             );
         }
-    }
-}
-
-/// Gain tables of a controller kind other than the chosen one are rejected, not ignored.
-fn unused_controller_tables(c: &mut Checker, f: &file::ControllerFile) {
-    if !CONTROLLER_KINDS.contains(&f.kind.as_str()) {
-        return; // reported as an unknown kind
-    }
-    for (kind, table) in [("smpc", "smpc"), ("open-loop", "open-loop")] {
-        if f.kind != kind {
-            c.unused(
-                "controller",
-                &[table],
-                &format!("with controller.kind = \"{}\"", f.kind),
-            );
-        }
-    }
-}
-
-/// A number for a message: plain in [1e-4, 1e9), exponent form outside (1e300 is not 301 digits).
-fn num(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() || (1e-4..1e9).contains(&v.abs()) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
     }
 }

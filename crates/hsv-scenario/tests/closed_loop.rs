@@ -90,14 +90,11 @@ fn sliding_surfaces_obey_the_derived_law_on_the_rigid_vehicle() {
     let out = run(&s).unwrap();
     assert_eq!(out.termination, Termination::Completed);
     let dt = 0.001;
-    let t_v = match &s.controller {
-        hsv_scenario::settings::ControllerChoice::Smpc { params, .. } => params.v.t_pred,
-        _ => unreachable!(),
-    };
-    let t_q = match &s.controller {
-        hsv_scenario::settings::ControllerChoice::Smpc { params, .. } => params.q.t_pred,
-        _ => unreachable!(),
-    };
+    let params = s
+        .controller
+        .params::<hsv_smpc::SmpcParams>()
+        .expect("an smpc scenario");
+    let (t_v, t_q) = (params.v.t_pred, params.q.t_pred);
     let model = hsv_dynamics::NominalModel::new(s.vehicle.clone());
     let state = |name: &str| -> Vec<f64> { column(&out, name).collect() };
     let (v, gam, h, al, q, de) = (

@@ -81,7 +81,7 @@ impl Controller for NanAfter {
 #[test]
 fn a_non_finite_command_is_recorded_with_time_reason_and_last_state() {
     let s = case1(&["run.t-final-s=10"]);
-    let out = run_with(&s, &mut NanAfter(2.0));
+    let out = run_with(&s, Box::new(NanAfter(2.0))).unwrap();
     let Termination::NonFinite { t, what } = &out.termination else {
         panic!(
             "expected a non-finite termination, got {:?}",

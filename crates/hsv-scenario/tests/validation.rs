@@ -2,7 +2,6 @@
 //! problems of a file together, keys named, defaults that follow overridden sizes, closed windows.
 
 use hsv_core::Channel;
-use hsv_observers::ObserverParams;
 use hsv_scenario::{LoadError, Problem, Settings, load_scenario, workspace_root};
 
 fn case1(overrides: &[&str]) -> Result<Settings, LoadError> {
@@ -72,13 +71,14 @@ fn the_default_learning_rate_follows_an_overridden_size() {
         "observer.v.width=0.5",
     ])
     .unwrap();
-    let horizon = |ch: Channel| match &s.controller {
-        hsv_scenario::settings::ControllerChoice::Smpc { params, .. } => params.gains(ch).t_pred,
-        _ => panic!("Case 1 is an SMPC scenario"),
-    };
+    let smpc = s
+        .controller
+        .params::<hsv_smpc::SmpcParams>()
+        .expect("Case 1 is an SMPC scenario");
+    let horizon = |ch: Channel| smpc.gains(ch).t_pred;
     let (t_q, t_v) = (horizon(Channel::Q), horizon(Channel::V));
-    match s.observers[3] {
-        ObserverParams::Elm(p) => {
+    match s.observers[3].params::<hsv_elm::ElmParams>() {
+        Some(p) => {
             let want = hsv_elm::critical_learning_rate(40, t_q);
             assert!(
                 (p.learning_rate - want).abs() <= 1e-15 * want,
@@ -87,10 +87,10 @@ fn the_default_learning_rate_follows_an_overridden_size() {
             );
             assert!((p.learning_rate - 1.0 / (40.0 * t_q * t_q)).abs() < 1e-12);
         }
-        other => panic!("{other:?}"),
+        None => panic!("{:?}", s.observers),
     }
-    match s.observers[0] {
-        ObserverParams::Rbf(p) => {
+    match s.observers[0].params::<hsv_observers::RbfParams>() {
+        Some(p) => {
             let mut defaults = hsv_observers::RbfParams::for_channel(Channel::V, t_v);
             assert_eq!((p.centres, p.width), (21, 0.5));
             defaults.centres = 21;
@@ -101,7 +101,7 @@ fn the_default_learning_rate_follows_an_overridden_size() {
             let eleven = hsv_observers::RbfParams::for_channel(Channel::V, t_v).learning_rate;
             assert!((p.learning_rate - eleven).abs() > 1e-3 * eleven);
         }
-        other => panic!("{other:?}"),
+        None => panic!("{:?}", s.observers),
     }
     // an explicit learning rate wins
     let s = case1(&[
@@ -111,7 +111,7 @@ fn the_default_learning_rate_follows_an_overridden_size() {
     ])
     .unwrap();
     assert!(
-        matches!(s.observers[3], ObserverParams::Elm(p) if (p.learning_rate - 0.5).abs() < 1e-15)
+        matches!(s.observers[3].params::<hsv_elm::ElmParams>(), Some(p) if (p.learning_rate - 0.5).abs() < 1e-15)
     );
 }
 

@@ -18,8 +18,8 @@
 //! The paper's loop (spec `fahv-model.md` §6.1): dt = 1 ms, control every step, RK4.
 
 use hsv_core::{
-    Command, ControlTelemetry, FlightController, FlightPlant, InputLimits, Integrator,
-    Measurement, Rk4, StateVector,
+    Command, ControlTelemetry, FlightController, FlightPlant, InputLimits, Integrator, Measurement,
+    Rk4, StateVector,
 };
 
 use crate::metrics::{Metrics, MetricsAccumulator};
@@ -269,10 +269,7 @@ where
             self.done = Some(Termination::NonFinite { t: t_next, what });
             return self.done.as_ref();
         }
-        if let Some(term) = cfg
-            .envelope
-            .violation(t_next, &self.plant.rigid(&x_next))
-        {
+        if let Some(term) = cfg.envelope.violation(t_next, &self.plant.rigid(&x_next)) {
             self.done = Some(term);
             return self.done.as_ref();
         }

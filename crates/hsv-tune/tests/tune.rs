@@ -256,12 +256,11 @@ fn tuned_scenario_reloads_with_the_best_values() {
     let s = hsv_scenario::load_scenario(&out, &[]).unwrap();
     assert_eq!(s.name, "case1-nominal-tuned");
     assert_eq!(s.seed as i64, best[1].1.round() as i64);
-    match &s.controller {
-        hsv_scenario::settings::ControllerChoice::Smpc { params, .. } => {
-            assert_eq!(params.q.c.to_bits(), best[0].1.to_bits());
-        }
-        other => panic!("expected smpc, found {other:?}"),
-    }
+    let params = s
+        .controller
+        .params::<hsv_smpc::SmpcParams>()
+        .expect("an smpc scenario");
+    assert_eq!(params.q.c.to_bits(), best[0].1.to_bits());
     // the file is the evaluated configuration: the search's --set overrides are applied
     let original = hsv_scenario::load_scenario(&case1(), &[]).unwrap();
     assert!(original.t_final > 20.0);

@@ -1,15 +1,19 @@
-//! The `[controller.tsmc]` and `[controller.ppc-bsc]` tables: file format and validation of the
-//! baselines of `hsv-baselines` (see `docs/baselines.md` and `docs/scenarios.md`).
+//! `kind = "tsmc"` and `kind = "ppc-bsc"`: the paper's baselines of `hsv-baselines` (terminal
+//! sliding mode control; prescribed performance control with backstepping), their
+//! `[controller.tsmc]` and `[controller.ppc-bsc]` tables and validation (see `docs/baselines.md`
+//! and `docs/scenarios.md`).
 //!
 //! Every key is optional and defaults to `TsmcParams::default()` / `PpcBscParams::default()`; a
 //! tuned scenario writes them all. Range problems come from the parameters' own `problems()` and are
 //! reported at their key (`controller.tsmc.h.eta`, ...), all together.
 
-use hsv_baselines::{BaselineError, PpcBscParams, Switching, TsmcGains, TsmcParams};
+use hsv_baselines::{BaselineError, PpcBsc, PpcBscParams, Switching, Tsmc, TsmcGains, TsmcParams};
 use serde::Deserialize;
 
-use crate::file::{ScenarioFile, TdSetFile};
-use crate::settings::{Checker, td_params};
+use crate::checks::Checks;
+use crate::registry::{BuildContext, ControllerKind, ScenarioContext};
+use crate::td::{TdSetFile, td_set};
+use crate::{BoxedFahvController, BuildError};
 
 /// `[controller.tsmc]`.
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -91,53 +95,15 @@ pub struct BacksteppingFile {
     pub k: Option<f64>,
 }
 
-/// A baseline's table under another `kind` is an error, not silently ignored; so are observers with
-/// a baseline (neither baseline uses a disturbance observer).
-pub(crate) fn check_tables_and_observers(f: &ScenarioFile, c: &mut Checker) {
-    let kind = f.controller.kind.as_str();
-    for (name, present) in [
-        ("tsmc", f.controller.tsmc.is_some()),
-        ("ppc-bsc", f.controller.ppc_bsc.is_some()),
-    ] {
-        if present && kind != name {
-            c.push(
-                &format!("controller.{name}"),
-                format!(
-                    "a [controller.{name}] table needs controller.kind = \"{name}\", found `{kind}`"
-                ),
-            );
-        }
-    }
-    if matches!(kind, "tsmc" | "ppc-bsc") {
-        let o = &f.observer;
-        for (ch, obs) in [
-            ("v", &o.v),
-            ("gamma", &o.gamma),
-            ("alpha", &o.alpha),
-            ("q", &o.q),
-        ] {
-            if obs.kind != "none" {
-                c.push(
-                    &format!("observer.{ch}.kind"),
-                    format!(
-                        "controller.kind = \"{kind}\" uses no disturbance observer: expected `none`, found `{}`",
-                        obs.kind
-                    ),
-                );
-            }
-        }
-    }
-}
-
-/// Pushes every problem of a baseline's parameters at its key below `controller.<prefix>`;
-/// differentiator problems are skipped (`td_params` reported them at their own keys).
-fn push_problems(c: &mut Checker, prefix: &str, problems: Vec<BaselineError>) {
+/// Pushes every problem of a baseline's parameters at its key (relative to the controller's
+/// table); differentiator problems are skipped (`td_params` reported them at their own keys).
+fn push_problems(c: &mut Checks, problems: Vec<BaselineError>) {
     for p in problems {
         if let BaselineError::InvalidParam { channel, field, .. } = &p {
             let key = if *channel == "all" {
-                format!("controller.{prefix}.{field}")
+                field.to_string()
             } else {
-                format!("controller.{prefix}.{channel}.{field}")
+                format!("{channel}.{field}")
             };
             c.push(&key, p.to_string());
         }
@@ -145,7 +111,7 @@ fn push_problems(c: &mut Checker, prefix: &str, problems: Vec<BaselineError>) {
 }
 
 /// TSMC parameters from the file (defaults for omitted keys), every problem pushed.
-pub(crate) fn tsmc_params(f: &TsmcFile, c: &mut Checker) -> TsmcParams {
+fn tsmc_params(f: &TsmcFile, c: &mut Checks) -> TsmcParams {
     let d = TsmcParams::default();
     let ch = |g: &TsmcChannelFile, d: TsmcGains| TsmcGains {
         a: g.a.unwrap_or(d.a),
@@ -160,7 +126,7 @@ pub(crate) fn tsmc_params(f: &TsmcFile, c: &mut Checker) -> TsmcParams {
         Some("sign") => Switching::Sign,
         Some(other) => {
             c.push(
-                "controller.tsmc.switching",
+                "switching",
                 format!("expected one of boundary-layer, sign, found `{other}`"),
             );
             d.switching
@@ -174,18 +140,14 @@ pub(crate) fn tsmc_params(f: &TsmcFile, c: &mut Checker) -> TsmcParams {
         q: ch(&f.q, d.q),
         exponent: f.exponent.unwrap_or(d.exponent),
         switching,
-        td: [
-            td_params("controller.tsmc.td.gamma", &f.td.gamma, c),
-            td_params("controller.tsmc.td.alpha", &f.td.alpha, c),
-            td_params("controller.tsmc.td.q", &f.td.q, c),
-        ],
+        td: td_set("td", &f.td, c),
     };
-    push_problems(c, "tsmc", p.problems());
+    push_problems(c, p.problems());
     p
 }
 
 /// PPC-BSC parameters from the file (defaults for omitted keys), every problem pushed.
-pub(crate) fn ppc_bsc_params(f: &PpcBscFile, c: &mut Checker) -> PpcBscParams {
+fn ppc_bsc_params(f: &PpcBscFile, c: &mut Checks) -> PpcBscParams {
     let d = PpcBscParams::default();
     let perf = |g: &PerformanceFile, mut d: hsv_baselines::PerformanceGains| {
         d.k = g.k.unwrap_or(d.k);
@@ -200,12 +162,54 @@ pub(crate) fn ppc_bsc_params(f: &PpcBscFile, c: &mut Checker) -> PpcBscParams {
         k_gamma: f.gamma.k.unwrap_or(d.k_gamma),
         k_alpha: f.alpha.k.unwrap_or(d.k_alpha),
         k_q: f.q.k.unwrap_or(d.k_q),
-        td: [
-            td_params("controller.ppc-bsc.td.gamma", &f.td.gamma, c),
-            td_params("controller.ppc-bsc.td.alpha", &f.td.alpha, c),
-            td_params("controller.ppc-bsc.td.q", &f.td.q, c),
-        ],
+        td: td_set("td", &f.td, c),
     };
-    push_problems(c, "ppc-bsc", p.problems());
+    push_problems(c, p.problems());
     p
+}
+
+/// The TSMC kind.
+#[derive(Debug, Clone, Copy)]
+pub struct TsmcKind;
+
+impl ControllerKind for TsmcKind {
+    type File = TsmcFile;
+    type Params = TsmcParams;
+    fn validate(f: TsmcFile, _ctx: &ScenarioContext<'_>, c: &mut Checks) -> Option<TsmcParams> {
+        Some(tsmc_params(&f, c))
+    }
+    fn build(
+        params: &TsmcParams,
+        ctx: &mut BuildContext<'_>,
+    ) -> Result<BoxedFahvController, BuildError> {
+        Ok(Box::new(Tsmc::new(
+            ctx.nominal_model(),
+            params,
+            ctx.elevator_reference,
+            ctx.limits,
+        )?))
+    }
+}
+
+/// The PPC-BSC kind.
+#[derive(Debug, Clone, Copy)]
+pub struct PpcBscKind;
+
+impl ControllerKind for PpcBscKind {
+    type File = PpcBscFile;
+    type Params = PpcBscParams;
+    fn validate(f: PpcBscFile, _ctx: &ScenarioContext<'_>, c: &mut Checks) -> Option<PpcBscParams> {
+        Some(ppc_bsc_params(&f, c))
+    }
+    fn build(
+        params: &PpcBscParams,
+        ctx: &mut BuildContext<'_>,
+    ) -> Result<BoxedFahvController, BuildError> {
+        Ok(Box::new(PpcBsc::new(
+            ctx.nominal_model(),
+            params,
+            ctx.elevator_reference,
+            ctx.limits,
+        )?))
+    }
 }

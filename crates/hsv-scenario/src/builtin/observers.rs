@@ -1,0 +1,176 @@
+//! The observer kinds hsv ships (paper §2.2–2.3, Eq. 9–13; spec §5): `none` (D̂ = 0, "SMPC
+//! alone"), `elm` (the extreme learning machine of `hsv-elm`), `rbf` (an RBF network on the same
+//! adaptive core, `hsv-observers`) and `eso` (a linear extended state observer). Omitted
+//! parameters take the per-channel defaults of `hsv-elm` / `hsv-observers`, computed for the
+//! channel's prediction horizon T_z; the default learning rate η = η_crit follows an overridden
+//! `hidden` / `centres` / `width`.
+
+use hsv_core::{BoxedChannelObserver, NoObserver};
+use hsv_elm::{ElmObserver, ElmParams};
+use hsv_observers::{Eso, EsoParams, RbfObserver, RbfParams};
+use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+
+use crate::BuildError;
+use crate::checks::Checks;
+use crate::registry::{ObserverContext, ObserverKind};
+
+/// `kind = "none"`: no parameters.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoFile {}
+
+/// The observer that estimates nothing.
+#[derive(Debug, Clone, Copy)]
+pub struct NoneKind;
+
+impl ObserverKind for NoneKind {
+    type File = NoFile;
+    type Params = ();
+    fn validate(_f: NoFile, _ctx: &ObserverContext, _c: &mut Checks) -> Option<()> {
+        Some(())
+    }
+    fn build(
+        _p: &(),
+        _ctx: &ObserverContext,
+        _rng: &mut ChaCha8Rng,
+    ) -> Result<BoxedChannelObserver, BuildError> {
+        Ok(Box::new(NoObserver))
+    }
+}
+
+/// `kind = "elm"`: the ELM's parameters (every key optional).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct ElmFile {
+    /// Hidden nodes n.
+    pub hidden: Option<usize>,
+    /// Learning rate η (default η_crit(n, T)).
+    pub learning_rate: Option<f64>,
+    /// Error scale e_ref \[unit of e\].
+    pub input_scale: Option<f64>,
+    /// Input-weight range w.
+    pub weight_range: Option<f64>,
+    /// Bias range b_max.
+    pub bias_range: Option<f64>,
+    /// Initial output weights.
+    pub beta0: Option<f64>,
+    /// σ-modification leakage \[s\].
+    pub leakage: Option<f64>,
+    /// Projection radius of ‖β̂‖.
+    pub beta_bound: Option<f64>,
+}
+
+/// The ELM observer kind.
+#[derive(Debug, Clone, Copy)]
+pub struct ElmKind;
+
+impl ObserverKind for ElmKind {
+    type File = ElmFile;
+    type Params = ElmParams;
+    fn validate(o: ElmFile, ctx: &ObserverContext, c: &mut Checks) -> Option<ElmParams> {
+        let mut p = ElmParams::for_channel(ctx.channel, ctx.horizon);
+        p.hidden = o.hidden.unwrap_or(p.hidden);
+        // the documented default η = η_crit(n, T) follows an overridden n
+        p.learning_rate = o
+            .learning_rate
+            .unwrap_or_else(|| hsv_elm::critical_learning_rate(p.hidden, ctx.horizon));
+        p.input_scale = o.input_scale.unwrap_or(p.input_scale);
+        p.weight_range = o.weight_range.unwrap_or(p.weight_range);
+        p.bias_range = o.bias_range.unwrap_or(p.bias_range);
+        p.beta0 = o.beta0.unwrap_or(p.beta0);
+        p.leakage = o.leakage.unwrap_or(p.leakage);
+        p.beta_bound = o.beta_bound.or(p.beta_bound);
+        if let Err(e) = p.check() {
+            c.push("", hsv_observers::ObserverError::from(e).to_string());
+        }
+        Some(p)
+    }
+    fn build(
+        p: &ElmParams,
+        _ctx: &ObserverContext,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<BoxedChannelObserver, BuildError> {
+        let checked = p.check().map_err(hsv_observers::ObserverError::from)?;
+        Ok(Box::new(ElmObserver::new(&checked, rng)))
+    }
+}
+
+/// `kind = "rbf"`: the RBF network's parameters (every key optional).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct RbfFile {
+    /// Learning rate η (default η_crit(centres, T)).
+    pub learning_rate: Option<f64>,
+    /// σ-modification leakage \[s\].
+    pub leakage: Option<f64>,
+    /// Number of centres.
+    pub centres: Option<usize>,
+    /// Centres span \[−e_range, e_range\] \[unit of e\].
+    pub e_range: Option<f64>,
+    /// Gaussian width \[unit of e\].
+    pub width: Option<f64>,
+}
+
+/// The RBF observer kind.
+#[derive(Debug, Clone, Copy)]
+pub struct RbfKind;
+
+impl ObserverKind for RbfKind {
+    type File = RbfFile;
+    type Params = RbfParams;
+    fn validate(o: RbfFile, ctx: &ObserverContext, c: &mut Checks) -> Option<RbfParams> {
+        let mut p = RbfParams::for_channel(ctx.channel, ctx.horizon);
+        p.centres = o.centres.unwrap_or(p.centres);
+        p.e_range = o.e_range.unwrap_or(p.e_range);
+        p.width = o.width.unwrap_or(p.width);
+        // the documented default η = η_crit(centres, T) follows overridden centres and widths
+        p.learning_rate = o
+            .learning_rate
+            .unwrap_or_else(|| p.critical_learning_rate(ctx.horizon));
+        p.leakage = o.leakage.unwrap_or(p.leakage);
+        if let Err(e) = p.check() {
+            c.push("", e.to_string());
+        }
+        Some(p)
+    }
+    fn build(
+        p: &RbfParams,
+        _ctx: &ObserverContext,
+        _rng: &mut ChaCha8Rng,
+    ) -> Result<BoxedChannelObserver, BuildError> {
+        Ok(Box::new(RbfObserver::try_new(p)?))
+    }
+}
+
+/// `kind = "eso"`: the bandwidth.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct EsoFile {
+    /// Bandwidth ω_o \[rad/s\] (default 5/T).
+    pub bandwidth_rad_s: Option<f64>,
+}
+
+/// The ESO kind.
+#[derive(Debug, Clone, Copy)]
+pub struct EsoKind;
+
+impl ObserverKind for EsoKind {
+    type File = EsoFile;
+    type Params = EsoParams;
+    fn validate(o: EsoFile, ctx: &ObserverContext, c: &mut Checks) -> Option<EsoParams> {
+        let mut p = EsoParams::for_channel(ctx.channel, ctx.horizon);
+        p.bandwidth = o.bandwidth_rad_s.unwrap_or(p.bandwidth);
+        if let Err(e) = p.check() {
+            c.push("", e.to_string());
+        }
+        Some(p)
+    }
+    fn build(
+        p: &EsoParams,
+        _ctx: &ObserverContext,
+        _rng: &mut ChaCha8Rng,
+    ) -> Result<BoxedChannelObserver, BuildError> {
+        Ok(Box::new(Eso::new(p)?))
+    }
+}

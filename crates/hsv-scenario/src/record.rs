@@ -1,0 +1,197 @@
+//! What a run leaves: [`RunOutput`] (metrics, termination, final state, and the trace when kept in
+//! memory), and the writers of `trace.csv`: [`CsvTrace`], a recorder that streams rows to a
+//! temporary file renamed into place when complete, and [`write_atomic`] for whole files.
+
+use std::fs;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use hsv_core::{Command, FlightPlant, RigidState};
+use hsv_sim::{MemoryTrace, Metrics, Outcome, Termination};
+
+/// What a run produced.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// Trace column names (`hsv_sim::trace_columns`; empty when no trace was kept).
+    pub columns: Vec<String>,
+    /// Trace rows, `columns.len()` values each, row-major (empty when no trace was kept).
+    pub trace: Vec<f64>,
+    /// Metrics.
+    pub metrics: Metrics,
+    /// How it ended.
+    pub termination: Termination,
+    /// Names of the plant's states.
+    pub state_names: Vec<String>,
+    /// Last finite state of the plant, in `state_names` order.
+    pub final_state: Vec<f64>,
+    /// Its rigid-body part.
+    pub final_rigid: RigidState,
+    /// Time of the last finite state \[s\].
+    pub final_time: f64,
+    /// Last applied input.
+    pub final_input: Command,
+    /// Plant steps taken.
+    pub steps: usize,
+    /// The controller that flew (its `Controller::name`).
+    pub controller: String,
+    /// Wall-clock time of the loop \[s\].
+    pub wall_time_s: f64,
+}
+
+impl RunOutput {
+    /// Number of trace rows.
+    pub fn rows(&self) -> usize {
+        self.trace.len() / self.columns.len().max(1)
+    }
+    /// The values of the named trace column (`None`: no such column).
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.columns.iter().position(|c| c == name)?;
+        Some(
+            self.trace
+                .chunks_exact(self.columns.len())
+                .map(|r| r[i])
+                .collect(),
+        )
+    }
+
+    /// The record of an engine outcome of plant `plant`.
+    pub fn from_outcome<P: FlightPlant>(
+        plant: &P,
+        outcome: Outcome<P::State>,
+        controller: String,
+        trace: MemoryTrace,
+        wall_time_s: f64,
+    ) -> Self {
+        use hsv_core::StateVector;
+        RunOutput {
+            columns: trace.columns,
+            trace: trace.data,
+            metrics: outcome.metrics,
+            termination: outcome.termination,
+            state_names: plant.state_names(),
+            final_state: outcome.final_state.as_slice().to_vec(),
+            final_rigid: plant.rigid(&outcome.final_state),
+            final_time: outcome.final_time,
+            final_input: outcome.final_input,
+            steps: outcome.steps,
+            controller,
+            wall_time_s,
+        }
+    }
+}
+
+/// The temporary name beside `path` that outputs are written under before the rename.
+fn temporary_path(path: &Path) -> PathBuf {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    dir.join(format!(
+        ".{}.tmp-{}",
+        path.file_name()
+            .map(|s| s.to_string_lossy())
+            .unwrap_or_default(),
+        std::process::id()
+    ))
+}
+
+/// Writes `path` atomically: `write` fills a temporary file beside it, which is then renamed.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<fs::File>) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let tmp = temporary_path(path);
+    let result = (|| {
+        let file = fs::File::create(&tmp)?;
+        let mut w = BufWriter::with_capacity(1 << 20, file);
+        write(&mut w)?;
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Writes one trace row as CSV (every value in Rust's shortest round-trip `{:e}` form).
+pub(crate) fn write_row(
+    w: &mut impl Write,
+    row: impl IntoIterator<Item = f64>,
+) -> std::io::Result<()> {
+    for (i, v) in row.into_iter().enumerate() {
+        if i > 0 {
+            w.write_all(b",")?;
+        }
+        write!(w, "{v:e}")?;
+    }
+    w.write_all(b"\n")
+}
+
+/// A recorder that streams the trace to `trace.csv` as the run flies (memory does not grow with
+/// the run): rows go to a temporary file beside the target, renamed into place by
+/// [`CsvTrace::finish`]; the first write error stops the writing and is returned there. Dropped
+/// without `finish` (an error, a kill), it removes its temporary file.
+pub struct CsvTrace {
+    path: PathBuf,
+    tmp: PathBuf,
+    w: Option<BufWriter<fs::File>>,
+    error: Option<std::io::Error>,
+    row: Vec<f64>,
+}
+
+impl CsvTrace {
+    /// Starts `path` with the header `columns`.
+    pub fn create(path: &Path, columns: &[String]) -> std::io::Result<Self> {
+        let tmp = temporary_path(path);
+        let file = fs::File::create(&tmp)?;
+        let mut w = BufWriter::with_capacity(1 << 20, file);
+        let mut t = CsvTrace {
+            path: path.to_path_buf(),
+            tmp,
+            w: None,
+            error: None,
+            row: Vec::with_capacity(columns.len()),
+        };
+        if let Err(e) = writeln!(w, "{}", columns.join(",")) {
+            return Err(e);
+        }
+        t.w = Some(w);
+        Ok(t)
+    }
+
+    /// Flushes, syncs and renames the file into place.
+    pub fn finish(mut self) -> std::io::Result<PathBuf> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        let w = self
+            .w
+            .take()
+            .ok_or_else(|| std::io::Error::other("trace already closed"))?;
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        fs::rename(&self.tmp, &self.path)?;
+        Ok(self.path.clone())
+    }
+}
+
+impl Drop for CsvTrace {
+    fn drop(&mut self) {
+        if self.w.is_some() {
+            self.w = None;
+            let _ = fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+impl<S: hsv_core::StateVector> hsv_sim::Recorder<S> for CsvTrace {
+    fn record(&mut self, sample: &hsv_sim::Sample<'_, S>) {
+        let (Some(w), None) = (&mut self.w, &self.error) else {
+            return;
+        };
+        self.row.clear();
+        sample.for_each_value(|v| self.row.push(v));
+        if let Err(e) = write_row(w, self.row.iter().copied()) {
+            self.error = Some(e);
+        }
+    }
+}

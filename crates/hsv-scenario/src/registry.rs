@@ -18,7 +18,6 @@
 //! `hsv_cli::App` does), so a user's kind works in every tool.
 
 use std::any::Any;
-use std::collections::BTreeMap;
 use std::fmt;
 use std::sync::Arc;
 
@@ -475,12 +474,36 @@ struct ControllerEntry {
     table_required: bool,
 }
 
+/// Named entries in registration order (messages list the kinds in that order).
+struct Kinds<E>(Vec<(String, E)>);
+
+impl<E> Default for Kinds<E> {
+    fn default() -> Self {
+        Kinds(Vec::new())
+    }
+}
+
+impl<E> Kinds<E> {
+    fn insert(&mut self, name: String, e: E) {
+        match self.0.iter_mut().find(|(n, _)| *n == name) {
+            Some(slot) => slot.1 = e,
+            None => self.0.push((name, e)),
+        }
+    }
+    fn get(&self, name: &str) -> Option<&E> {
+        self.0.iter().find(|(n, _)| n == name).map(|(_, e)| e)
+    }
+    fn keys(&self) -> impl Iterator<Item = &String> {
+        self.0.iter().map(|(n, _)| n)
+    }
+}
+
 /// The component kinds a scenario may name.
 #[derive(Default)]
 pub struct Registry {
-    controllers: BTreeMap<String, ControllerEntry>,
-    observers: BTreeMap<String, (ObserverReader, ShapeReader)>,
-    plants: BTreeMap<String, (PlantReader, ShapeReader)>,
+    controllers: Kinds<ControllerEntry>,
+    observers: Kinds<(ObserverReader, ShapeReader)>,
+    plants: Kinds<(PlantReader, ShapeReader)>,
 }
 
 impl fmt::Debug for Registry {

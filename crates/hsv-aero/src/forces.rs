@@ -18,11 +18,11 @@ use crate::{CoefficientScaling, Vehicle};
 pub struct AeroState {
     /// Velocity V [ft/s].
     pub v: f64,
-    /// Altitude h [ft].
+    /// Altitude h \[ft\].
     pub h: f64,
-    /// Angle of attack α [rad].
+    /// Angle of attack α \[rad\].
     pub alpha: f64,
-    /// Elevator δe [rad].
+    /// Elevator δe \[rad\].
     pub delta_e: f64,
     /// Fuel equivalence ratio φ [-].
     pub phi: f64,

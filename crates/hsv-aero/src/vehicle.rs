@@ -19,9 +19,9 @@ pub struct FieldError {
 pub struct Atmosphere {
     /// Density ρ0 at the reference altitude [slug/ft³].
     pub rho0: f64,
-    /// Reference altitude h0 [ft].
+    /// Reference altitude h0 \[ft\].
     pub h0: f64,
-    /// Scale height h_s [ft].
+    /// Scale height h_s \[ft\].
     pub scale_height: f64,
 }
 
@@ -197,9 +197,9 @@ pub struct Vehicle {
     pub iyy: f64,
     /// Reference area S [ft²/ft].
     pub s_ref: f64,
-    /// Mean aerodynamic chord c̄ [ft].
+    /// Mean aerodynamic chord c̄ \[ft\].
     pub c_bar: f64,
-    /// Thrust moment arm z_T [ft].
+    /// Thrust moment arm z_T \[ft\].
     pub z_t: f64,
     /// Gravitational acceleration g [ft/s²] (spec: 32.174).
     pub gravity: f64,

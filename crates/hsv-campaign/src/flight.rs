@@ -201,7 +201,7 @@ pub struct Outcome {
     pub termination: String,
     /// Human-readable reason.
     pub reason: String,
-    /// Time the run ended [s].
+    /// Time the run ended \[s\].
     pub t_end_s: f64,
     /// The [`METRIC_COLUMNS`] values (over the flown part of the run; NaN for `invalid`).
     pub metrics: [f64; 7],

@@ -59,7 +59,7 @@ pub struct FlightRef {
     pub termination: String,
     /// Why it ended.
     pub reason: String,
-    /// RMSE of e_h [ft].
+    /// RMSE of e_h \[ft\].
     pub rmse_e_h_ft: f64,
     /// Runs it alone.
     pub command: String,
@@ -106,7 +106,7 @@ pub struct CampaignSummary {
     pub failed: Vec<FlightRef>,
     /// Worker threads (`null` after a merge).
     pub jobs: Option<usize>,
-    /// Wall-clock time of the flights [s] (`null` after a merge).
+    /// Wall-clock time of the flights \[s\] (`null` after a merge).
     pub wall_time_s: Option<f64>,
 }
 
@@ -125,7 +125,7 @@ pub struct RunInfo {
     pub interrupted: bool,
     /// Threads.
     pub jobs: Option<usize>,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_time_s: Option<f64>,
 }
 
@@ -337,7 +337,7 @@ pub fn read_summary(path: &Path) -> Result<SummaryMeta, CampaignError> {
     })
 }
 
-/// RMSE e_V [ft/s] and RMSE e_h [ft] of the successful flights of a `flights.csv` (columns found by
+/// RMSE e_V \[ft/s\] and RMSE e_h \[ft\] of the successful flights of a `flights.csv` (columns found by
 /// name, so any campaign's file reads): the samples of the campaign figures.
 pub fn read_success_rmse(path: &Path) -> Result<(Vec<f64>, Vec<f64>), CampaignError> {
     let bad = |message: String| CampaignError::Merge {

@@ -70,10 +70,10 @@ pub struct CampaignFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub struct CoefficientsFile {
-    /// Start of the window [s] (default 0: from the start).
+    /// Start of the window \[s\] (default 0: from the start).
     #[serde(default)]
     pub t_start_s: f64,
-    /// End of the window [s] (default: never).
+    /// End of the window \[s\] (default: never).
     #[serde(default = "infinity")]
     pub t_end_s: f64,
     /// Δ of CL [-] (default 0), 0 ≤ Δ < 1.
@@ -97,13 +97,13 @@ pub struct InitialFile {
     /// V offset [ft/s] (default 0).
     #[serde(default = "zero_range")]
     pub velocity_offset_ft_s: RangeFile,
-    /// h offset [ft] (default 0).
+    /// h offset \[ft\] (default 0).
     #[serde(default = "zero_range")]
     pub altitude_offset_ft: RangeFile,
-    /// α offset [deg] (default 0), within ±10°.
+    /// α offset \[deg\] (default 0), within ±10°.
     #[serde(default = "zero_range")]
     pub alpha_offset_deg: RangeFile,
-    /// γ offset [deg] (default 0), within ±10°.
+    /// γ offset \[deg\] (default 0), within ±10°.
     #[serde(default = "zero_range")]
     pub gamma_offset_deg: RangeFile,
 }
@@ -115,10 +115,10 @@ pub struct InitialFile {
 pub struct DisturbanceFile {
     /// `v` [ft/s²], `gamma` [rad/s] or `q` [rad/s²].
     pub channel: String,
-    /// Start [s] (default 0).
+    /// Start \[s\] (default 0).
     #[serde(default)]
     pub t_start_s: f64,
-    /// End [s] (default: never).
+    /// End \[s\] (default: never).
     #[serde(default = "infinity")]
     pub t_end_s: f64,
     /// Amplitude [channel unit].
@@ -126,7 +126,7 @@ pub struct DisturbanceFile {
     /// Angular frequency [rad/s] (default 1).
     #[serde(default = "one_range")]
     pub omega_rad_s: RangeFile,
-    /// Phase [rad] (default 0).
+    /// Phase \[rad\] (default 0).
     #[serde(default = "zero_range")]
     pub phase_rad: RangeFile,
 }
@@ -139,13 +139,13 @@ pub struct NoiseFile {
     /// σ of V [ft/s] (default 0).
     #[serde(default = "zero_range")]
     pub v_ft_s: RangeFile,
-    /// σ of γ [deg] (default 0).
+    /// σ of γ \[deg\] (default 0).
     #[serde(default = "zero_range")]
     pub gamma_deg: RangeFile,
-    /// σ of h [ft] (default 0).
+    /// σ of h \[ft\] (default 0).
     #[serde(default = "zero_range")]
     pub h_ft: RangeFile,
-    /// σ of α [deg] (default 0).
+    /// σ of α \[deg\] (default 0).
     #[serde(default = "zero_range")]
     pub alpha_deg: RangeFile,
     /// σ of q [deg/s] (default 0).
@@ -192,9 +192,9 @@ pub struct Parameter {
 pub struct DisturbanceSpec {
     /// `v`, `gamma` or `q`.
     pub channel: String,
-    /// Start [s].
+    /// Start \[s\].
     pub t_start: f64,
-    /// End [s].
+    /// End \[s\].
     pub t_end: f64,
 }
 
@@ -215,7 +215,7 @@ pub struct Campaign {
     pub extra_overrides: Vec<String>,
     /// Campaign seed.
     pub seed: u64,
-    /// Coefficient window [s], when coefficients are sampled.
+    /// Coefficient window \[s\], when coefficients are sampled.
     pub coefficient_window: Option<(f64, f64)>,
     /// Sampled disturbances' fixed parts, in file order.
     pub disturbances: Vec<DisturbanceSpec>,

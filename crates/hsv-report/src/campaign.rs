@@ -1,5 +1,5 @@
 //! Figures of Monte Carlo campaigns (`hsv-campaign`, `docs/campaigns.md`): the distribution of the
-//! RMSE figures of spec `fahv-model.md` §6.1 (e_V [ft/s], e_h [ft]) over the successful flights of
+//! RMSE figures of spec `fahv-model.md` §6.1 (e_V \[ft/s\], e_h \[ft\]) over the successful flights of
 //! each method, as histograms (step outlines on common bins, one per method) and box plots
 //! (box p25–p75, median bar, whiskers p5–p95, a tick at the max).
 //!
@@ -131,7 +131,7 @@ pub fn box_panel(title: &str, y_label: &str, samples: &[Sample<'_>]) -> Result<P
     Ok(panel)
 }
 
-/// The campaign figure: histograms and box plots of RMSE e_V [ft/s] and RMSE e_h [ft] per method.
+/// The campaign figure: histograms and box plots of RMSE e_V \[ft/s\] and RMSE e_h \[ft\] per method.
 /// `e_v` and `e_h` list the same methods in the same order.
 pub fn rmse_distributions(
     title: &str,

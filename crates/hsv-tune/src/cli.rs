@@ -1,5 +1,5 @@
 //! Command-line arguments and entry points of `hsv tune` and `hsv sweep` (the `hsv` binary of
-//! `hsv-cli` mounts them as subcommands; this crate's `hsv-tune` binary does too).
+//! `hsv-cli` mounts them as subcommands).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

@@ -4,7 +4,7 @@
 //! (box p25–p75, median bar, whiskers p5–p95, a tick at the max).
 //!
 //! The figure model has lines only, so boxes are drawn as closed polylines, one series per method
-//! (NaN breaks the line between a box's parts).
+//! (NaN breaks the line between a box's parts), on a categorical x axis that names the methods.
 
 use crate::{Figure, Panel, ReportError, Series};
 
@@ -75,9 +75,11 @@ pub fn histogram_panel(
     Ok(panel)
 }
 
-/// Box plots of every method at x = 1, 2, … (box p25–p75, median, whiskers p5–p95, max tick).
+/// Box plots of every method at x = 1, 2, … (box p25–p75, median, whiskers p5–p95, max tick),
+/// each labelled with its method's name on a categorical x axis ([`Panel::x_categories`]).
 pub fn box_panel(title: &str, y_label: &str, samples: &[Sample<'_>]) -> Result<Panel, ReportError> {
-    let mut panel = Panel::new(title, "method (1, 2, … in legend order)", y_label);
+    let mut panel = Panel::new(title, "method", y_label)
+        .with_x_categories(samples.iter().map(|(label, _)| *label));
     for (k, (label, v)) in samples.iter().enumerate() {
         let s = sorted_finite(v);
         if s.is_empty() {
@@ -126,7 +128,7 @@ pub fn box_panel(title: &str, y_label: &str, samples: &[Sample<'_>]) -> Result<P
             p25, p25, p75, p75, p25, n, p50, p50, n, p75, p95, n, p25, p5, n, p95, p95, n, p5, p5,
             n, max, max,
         ];
-        panel = panel.with_series(Series::new(format!("{k_1}: {label}", k_1 = k + 1), xs, ys));
+        panel = panel.with_series(Series::new(*label, xs, ys));
     }
     Ok(panel)
 }

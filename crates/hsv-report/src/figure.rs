@@ -49,6 +49,10 @@ pub struct Panel {
     pub y_label: String,
     /// The lines drawn, in legend order; colours follow this order.
     pub series: Vec<Series>,
+    /// The names of a categorical x axis (empty: a numeric axis). Category `i` (from 0) is centred
+    /// at x = i + 1, the axis spans 0.5 to n + 0.5 and is labelled with the names instead of
+    /// numbers, and the panel draws no legend: its axis names what is drawn.
+    pub x_categories: Vec<String>,
 }
 
 impl Panel {
@@ -63,7 +67,18 @@ impl Panel {
             x_label: x_label.into(),
             y_label: y_label.into(),
             series: Vec::new(),
+            x_categories: Vec::new(),
         }
+    }
+
+    /// The panel with a categorical x axis of these names ([`Panel::x_categories`]).
+    #[must_use]
+    pub fn with_x_categories<S: Into<String>>(
+        mut self,
+        names: impl IntoIterator<Item = S>,
+    ) -> Self {
+        self.x_categories = names.into_iter().map(Into::into).collect();
+        self
     }
 
     /// The panel with one more series.

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
-use plotters::coord::ranged1d::Ranged;
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
@@ -352,7 +352,11 @@ fn panel_ranges(panel: &Panel) -> ((f64, f64), (f64, f64)) {
             }
         }
     }
-    let x = snap_to_ticks(widen(x0, x1, 0.0), X_TICKS);
+    let x = if panel.x_categories.is_empty() {
+        snap_to_ticks(widen(x0, x1, 0.0), X_TICKS)
+    } else {
+        (0.5, panel.x_categories.len() as f64 + 0.5)
+    };
     let y = widen(y0, y1, 0.05);
     (x, y)
 }
@@ -444,6 +448,36 @@ impl TickFormat {
     }
 }
 
+/// A numeric x axis with the given ticks: plotters' own for a numeric axis, one per category for a
+/// categorical one. (plotters' `WithKeyPoints` on an `f64` range has no value formatter, which
+/// `configure_mesh` needs.)
+struct XAxis {
+    range: RangedCoordf64,
+    ticks: Vec<f64>,
+}
+
+impl Ranged for XAxis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.range.map(value, limit)
+    }
+
+    /// The ticks for the grid lines and labels; no light lines (the renderer draws none).
+    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.range.range()
+    }
+}
+
 /// The number of labelled ticks asked of plotters on each axis.
 const X_TICKS: usize = 8;
 const Y_TICKS: usize = 8;
@@ -474,13 +508,35 @@ fn draw_panel<DB: DrawingBackend>(
     if !panel.title.is_empty() {
         builder.caption(&panel.title, st.font_color(CAPTION_SIZE, &TEXT_COLOR));
     }
-    let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(e)?;
+    // x ticks: plotters' numeric ones, or one per category at x = 1, 2, …
+    let categories = &panel.x_categories;
+    let x_ticks: Vec<f64> = if categories.is_empty() {
+        RangedCoordf64::from(x0..x1).key_points(X_TICKS)
+    } else {
+        (1..=categories.len()).map(|i| i as f64).collect()
+    };
+    let n_x_ticks = x_ticks.len();
+    let mut chart = builder
+        .build_cartesian_2d(
+            XAxis {
+                range: RangedCoordf64::from(x0..x1),
+                ticks: x_ticks,
+            },
+            y0..y1,
+        )
+        .map_err(e)?;
 
-    let x_fmt = |v: &f64| xf.format(*v, x_span);
+    let x_fmt = |v: &f64| {
+        if categories.is_empty() {
+            xf.format(*v, x_span)
+        } else {
+            let i = (v.round() as usize).clamp(1, categories.len());
+            categories[i - 1].clone()
+        }
+    };
     let y_fmt = |v: &f64| yf.format(*v, y_span);
-    chart
-        .configure_mesh()
-        .x_labels(X_TICKS)
+    let mut mesh = chart.configure_mesh();
+    mesh.x_labels(n_x_ticks.max(1))
         .y_labels(Y_TICKS)
         .max_light_lines(0)
         .bold_line_style(GRID_COLOR.stroke_width(st.px(1.0)))
@@ -491,9 +547,12 @@ fn draw_panel<DB: DrawingBackend>(
         .label_style(st.font_color(TICK_SIZE, &TEXT_COLOR))
         .axis_desc_style(st.font_color(AXIS_DESC_SIZE, &TEXT_COLOR))
         .x_desc(panel.x_label.as_str())
-        .y_desc(panel.y_label.as_str())
-        .draw()
-        .map_err(e)?;
+        .y_desc(panel.y_label.as_str());
+    if !categories.is_empty() {
+        // no vertical grid line through the middle of each category's drawing
+        mesh.disable_x_mesh();
+    }
+    mesh.draw().map_err(e)?;
 
     let (plot_w, _) = chart.plotting_area().dim_in_pixel();
     let buckets = (plot_w as usize).max(1);
@@ -501,7 +560,11 @@ fn draw_panel<DB: DrawingBackend>(
     for s in &panel.series {
         decimated.push(decimate(&s.x, &s.y, x0, x1, buckets));
     }
-    let labelled = panel.series.iter().filter(|s| !s.label.is_empty()).count();
+    let labelled = if categories.is_empty() {
+        panel.series.iter().filter(|s| !s.label.is_empty()).count()
+    } else {
+        0
+    };
     for (i, s) in panel.series.iter().enumerate() {
         let legend_style = palette(i).stroke_width(st.px(LINE_WIDTH));
         // an empty series carries the legend entry; the data are drawn below

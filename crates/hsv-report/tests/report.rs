@@ -404,3 +404,80 @@ fn figure_builders_on_synthetic_runs_render() {
     let err = figures::sliding_surfaces(&[("A", &a), ("p", &partial)]).unwrap_err();
     assert!(err.to_string().contains("`s_v`"), "{err}");
 }
+
+/// The `(x, y)` of every SVG `<text>` element whose content is `content` (blanks trimmed).
+fn svg_text_positions(svg: &str, content: &str) -> Vec<(f64, f64)> {
+    let attr = |tag: &str, name: &str| -> f64 {
+        let key = format!(" {name}=\"");
+        let start = tag.find(&key).expect("attribute") + key.len();
+        let end = start + tag[start..].find('"').expect("closing quote");
+        tag[start..end].parse().expect("numeric attribute")
+    };
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|el| {
+            let (tag, rest) = el.split_once('>')?;
+            let text = rest.split_once("</text>")?.0.trim();
+            (text == content).then(|| (attr(tag, "x"), attr(tag, "y")))
+        })
+        .collect()
+}
+
+#[test]
+fn campaign_box_plots_name_each_method_on_the_x_axis() {
+    let methods = ["case2-smpc-elm", "case2-smpc-eso", "SMPC+NDO"];
+    let values: Vec<Vec<f64>> = (0..methods.len())
+        .map(|k| {
+            (0..200)
+                .map(|i| (k + 1) as f64 * (1.0 + 0.01 * i as f64))
+                .collect()
+        })
+        .collect();
+    let samples: Vec<(&str, &[f64])> = methods
+        .iter()
+        .zip(&values)
+        .map(|(m, v)| (*m, v.as_slice()))
+        .collect();
+    let fig = hsv_report::campaign::rmse_distributions("campaign", &samples, &samples).unwrap();
+    for panel in &fig.panels[2..] {
+        assert_eq!(panel.x_categories, methods);
+        assert_eq!(panel.x_label, "method");
+    }
+    let dir = TempDir::new("campaign");
+    let [svg, png] = render(&fig, &dir.path().join("rmse")).unwrap();
+    assert!(png.exists());
+    let svg = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        !svg.contains("legend order"),
+        "the numeric method axis is gone"
+    );
+    // each name labels its box once in each of the two box panels (the histograms' legends say
+    // "name (n = 200)"), left to right in the order given, below the plot
+    let positions: Vec<Vec<(f64, f64)>> = methods
+        .iter()
+        .map(|m| svg_text_positions(&svg, m))
+        .collect();
+    for (m, p) in methods.iter().zip(&positions) {
+        assert_eq!(
+            p.len(),
+            2,
+            "`{m}` is an x-axis label of both box panels: {p:?}"
+        );
+    }
+    let (_, fig_h) = hsv_report::figure_size(&fig);
+    for panel in 0..2 {
+        let row: Vec<(f64, f64)> = positions.iter().map(|p| p[panel]).collect();
+        assert!(
+            row.windows(2).all(|w| w[0].0 < w[1].0),
+            "left to right: {row:?}"
+        );
+        assert!(
+            row.iter().all(|p| (p.1 - row[0].1).abs() < 1e-9),
+            "one baseline: {row:?}"
+        );
+        assert!(
+            row[0].1 > 0.85 * f64::from(fig_h),
+            "below the bottom plots: {row:?}"
+        );
+    }
+}

@@ -61,8 +61,38 @@ struct MethodFile {
 struct FigureSpec {
     /// The paper's figure number.
     number: u32,
-    /// `velocity`, `altitude`, `surfaces`, `inputs` or `estimates`.
-    kind: String,
+    /// What the figure shows.
+    kind: FigureKind,
+}
+
+/// The figure kinds of a manifest (`kind = "…"`); any other is rejected when the manifest is read,
+/// with its line and these names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum FigureKind {
+    /// `figures::velocity_tracking`.
+    Velocity,
+    /// `figures::altitude_tracking`.
+    Altitude,
+    /// `figures::sliding_surfaces`.
+    Surfaces,
+    /// `figures::inputs`.
+    Inputs,
+    /// `figures::disturbance_estimates`.
+    Estimates,
+}
+
+/// The manifest's name of the kind (also part of the figure's file name).
+impl std::fmt::Display for FigureKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Velocity => "velocity",
+            Self::Altitude => "altitude",
+            Self::Surfaces => "surfaces",
+            Self::Inputs => "inputs",
+            Self::Estimates => "estimates",
+        })
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -172,20 +202,6 @@ fn load_manifest(path: &Path) -> Result<Manifest> {
                     "{}: case `{}`: figure method `{id}` is not among the case's methods",
                     path.display(),
                     c.id
-                );
-            }
-        }
-        for f in &c.figures {
-            if !["velocity", "altitude", "surfaces", "inputs", "estimates"]
-                .contains(&f.kind.as_str())
-            {
-                bail!(
-                    "{}: case `{}`, figure {}: unknown kind `{}` (expected velocity, altitude, \
-                     surfaces, inputs or estimates)",
-                    path.display(),
-                    c.id,
-                    f.number,
-                    f.kind
                 );
             }
         }
@@ -367,12 +383,12 @@ pub fn report_cmd(a: ReportArgs) -> Result<ExitCode> {
             })
             .collect();
         for f in &c.figures {
-            let fig = match f.kind.as_str() {
-                "velocity" => figures::velocity_tracking(&runs)?,
-                "altitude" => figures::altitude_tracking(&runs)?,
-                "surfaces" => figures::sliding_surfaces(&runs)?,
-                "inputs" => figures::inputs(&runs)?,
-                _ => figures::disturbance_estimates(&runs)?,
+            let fig = match f.kind {
+                FigureKind::Velocity => figures::velocity_tracking(&runs)?,
+                FigureKind::Altitude => figures::altitude_tracking(&runs)?,
+                FigureKind::Surfaces => figures::sliding_surfaces(&runs)?,
+                FigureKind::Inputs => figures::inputs(&runs)?,
+                FigureKind::Estimates => figures::disturbance_estimates(&runs)?,
             };
             let stem = a
                 .out
@@ -655,5 +671,38 @@ mod tests {
         );
         let e = load_manifest(&p).unwrap_err().to_string();
         assert!(e.contains(":3:") && e.contains("labels"), "{e}");
+    }
+
+    #[test]
+    fn a_manifest_with_an_unknown_figure_kind_is_rejected_with_its_line_and_the_kinds() {
+        let p = write(
+            "bad-figure-kind.toml",
+            "[methods.smpc]\nlabel = \"SMPC\"\n\n[[cases]]\nid = \"c1\"\ntitle = \"t\"\n\
+             scenario = \"x.toml\"\nmethods = [\"smpc\"]\nfigure-methods = [\"smpc\"]\n\
+             figures = [\n    { number = 2, kind = \"velocity\" },\n    \
+             { number = 3, kind = \"altitute\" },\n]\n",
+        );
+        let e = load_manifest(&p).unwrap_err().to_string();
+        let at = format!("{}:12:", p.display());
+        assert!(e.starts_with(&at), "`{at}` first: {e}");
+        assert!(e.contains("`altitute`"), "{e}");
+        for kind in ["velocity", "altitude", "surfaces", "inputs", "estimates"] {
+            assert!(e.contains(&format!("`{kind}`")), "{kind} listed: {e}");
+        }
+    }
+
+    #[test]
+    fn figure_kind_names_are_the_manifest_names() {
+        for kind in [
+            FigureKind::Velocity,
+            FigureKind::Altitude,
+            FigureKind::Surfaces,
+            FigureKind::Inputs,
+            FigureKind::Estimates,
+        ] {
+            let spec: FigureSpec =
+                toml::from_str(&format!("number = 1\nkind = \"{kind}\"")).unwrap();
+            assert_eq!(spec.kind, kind);
+        }
     }
 }

@@ -3,7 +3,8 @@
 //! Every range is either a number (fixed) or `[lo, hi]` (uniform on [lo, hi]); coefficient groups
 //! take a half-width Δ and scale by U(1 − Δ, 1 + Δ). Validation reports every problem at once, each
 //! with its key and line (`hsv_scenario::Problem`), and loads the base scenario once with the
-//! campaign's `set` overrides so that a bad base fails before any flight runs.
+//! campaign's `set` overrides so that a bad base fails before any flight runs (and parses flight 0
+//! once, so that a sampled key the scenario does not take fails then too).
 
 use std::path::{Path, PathBuf};
 
@@ -476,7 +477,7 @@ impl Campaign {
                 base_overrides.join("\n").as_bytes(),
             ])
         );
-        Ok(Campaign {
+        let campaign = Campaign {
             name,
             path: path.to_path_buf(),
             scenario_path,
@@ -490,6 +491,37 @@ impl Campaign {
             base_uncertainty: array("uncertainty"),
             base_disturbance: array("disturbance"),
             fingerprint,
-        })
+        };
+        campaign.check_sampled_keys()?;
+        Ok(campaign)
+    }
+
+    /// Stops a campaign whose sampled keys the base scenario does not take (an unknown key, a
+    /// wrong type: a structural problem of a flight's scenario), before any flight: flight 0 of
+    /// the file's seed is parsed once. A flight whose sampled *values* the validation rejects is
+    /// not an error: it is recorded as `invalid`.
+    fn check_sampled_keys(&self) -> Result<(), CampaignError> {
+        let probe = self.flight(self.seed, 0);
+        match parse_scenario(&self.scenario_text, &self.scenario_path, &probe.overrides) {
+            Ok(_) => Ok(()),
+            Err(e @ LoadError::Io { .. }) => Err(e.into()),
+            Err(e) => {
+                let structural: Vec<Problem> = e
+                    .problems()
+                    .iter()
+                    .filter(|p| p.structural)
+                    .cloned()
+                    .collect();
+                if structural.is_empty() {
+                    Ok(())
+                } else {
+                    Err(LoadError::Invalid {
+                        path: self.scenario_path.clone(),
+                        problems: structural,
+                    }
+                    .into())
+                }
+            }
+        }
     }
 }

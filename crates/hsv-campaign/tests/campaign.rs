@@ -251,3 +251,20 @@ fn every_example_campaign_loads_and_its_first_flight_is_a_valid_scenario() {
     }
     assert!(n >= 3, "{n} example campaigns in {}", dir.display());
 }
+
+#[test]
+fn a_bad_command_line_override_fails_with_the_scenario_message_before_any_flight() {
+    let path = workspace_root().join("campaigns/case2-smpc-elm.toml");
+    let e = Campaign::load(&path, &["controller.kind=nonsense".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("case1-nominal.toml:23:1: key `controller.kind`: expected one of")
+            && e.contains("found `nonsense`"),
+        "{e}"
+    );
+    let e = Campaign::load(&path, &["observer.v.learnig-rate=1.0".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("did you mean `learning-rate`"), "{e}");
+}

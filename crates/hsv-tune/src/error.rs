@@ -29,8 +29,10 @@ pub enum TuneError {
     /// The study itself is ill-posed (empty search box, zero budget, duplicate keys, …).
     #[error("invalid study: {0}")]
     Study(String),
-    /// The scenario cannot be used at all (unreadable, or a key of the box or of `--set` is not a
-    /// scenario key): no candidate could ever run.
+    /// The scenario cannot be used at all (unreadable; an unknown key or kind, a wrong type or a
+    /// missing key; or a problem the fixed `--set` overrides or the file itself cause that the
+    /// study's values do not touch): no candidate could ever run. The problems are the scenario's
+    /// own, as `hsv sim` reports them.
     #[error(transparent)]
     Scenario(#[from] hsv_scenario::LoadError),
     /// The thread pool could not be built.

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use hsv_scenario::file::apply_overrides;
-use hsv_scenario::{LoadError, parse_scenario};
+use hsv_scenario::{LoadError, Problem, parse_scenario};
 
 use crate::cost::{Cost, CostWeights, MetricsSummary, Outcome};
 use crate::error::{Result, TuneError};
@@ -46,14 +46,13 @@ pub(crate) struct Study {
 }
 
 impl Study {
-    /// Reads the scenario and checks that `keys` (set to `probe`) and `base_overrides` are scenario
-    /// keys: a structural problem (unknown key, wrong type, unreadable file) is an error, a value the
-    /// validation rejects is not (such candidates get the failure cost).
+    /// Reads the scenario and checks, before any run, that the study can run at all (see
+    /// [`Study::check`]): `probes` are a few points of the study (each a value per key).
     pub(crate) fn new(
         path: &Path,
         base_overrides: &[String],
         keys: Vec<String>,
-        probe: &[f64],
+        probes: &[Vec<f64>],
         weights: CostWeights,
     ) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| TuneError::io(path, e))?;
@@ -80,19 +79,79 @@ impl Study {
             integer,
             weights,
         };
-        match parse_scenario(&study.text, path, &study.overrides(probe)) {
-            Ok(_) => {}
-            Err(e @ LoadError::Io { .. }) => return Err(e.into()),
-            Err(e)
-                if e.problems()
-                    .iter()
-                    .any(|p| p.structural || p.key.is_empty() || p.key == "vehicle") =>
-            {
-                return Err(e.into());
-            }
-            Err(_) => {}
-        }
+        study.check(probes)?;
         Ok(study)
+    }
+
+    /// Stops the study before its first run when the scenario itself is unusable, with the
+    /// scenario's own messages (file:line, key, suggestion: what `hsv sim` prints):
+    ///
+    /// - a structural problem (unknown key or kind, wrong type, missing key, unreadable file or
+    ///   vehicle) at any probe point: no value of the study's keys can fix it;
+    /// - a problem of the base scenario with the fixed overrides alone (what `hsv sim` with the same
+    ///   `--set` reports) that is not at one of the study's keys and that every probe point still
+    ///   has, word for word: the study's values do not touch it (e.g. `controller.kind = "nonsense"`,
+    ///   `run.t-final-s = -1`), so every point would be rejected for it.
+    ///
+    /// Anything else is a property of the points, not of the scenario: a candidate out of a
+    /// validated range or outside a stability bound (whose message carries the candidate's numbers)
+    /// is scored as `invalid`, and the study goes on.
+    fn check(&self, probes: &[Vec<f64>]) -> Result<()> {
+        let invalid = |problems: Vec<Problem>| {
+            TuneError::Scenario(LoadError::Invalid {
+                path: self.path.clone(),
+                problems,
+            })
+        };
+        let mut at_probes: Vec<Vec<Problem>> = Vec::new();
+        for p in probes {
+            match parse_scenario(&self.text, &self.path, &self.overrides(p)) {
+                Ok(_) => at_probes.push(Vec::new()),
+                Err(e @ LoadError::Io { .. }) => return Err(e.into()),
+                Err(e) => {
+                    let fatal: Vec<Problem> = e
+                        .problems()
+                        .iter()
+                        .filter(|p| p.structural || p.key.is_empty() || p.key == "vehicle")
+                        .cloned()
+                        .collect();
+                    if !fatal.is_empty() {
+                        return Err(invalid(fatal));
+                    }
+                    at_probes.push(e.problems().to_vec());
+                }
+            }
+        }
+        match parse_scenario(&self.text, &self.path, &self.base_overrides) {
+            Ok(_) => Ok(()),
+            Err(e @ LoadError::Io { .. }) => Err(e.into()),
+            Err(e) => {
+                let persistent: Vec<Problem> = e
+                    .problems()
+                    .iter()
+                    .filter(|p| {
+                        !self.touches(&p.key)
+                            && at_probes
+                                .iter()
+                                .all(|q| q.iter().any(|x| x.key == p.key && x.message == p.message))
+                    })
+                    .cloned()
+                    .collect();
+                if persistent.is_empty() {
+                    Ok(())
+                } else {
+                    Err(invalid(persistent))
+                }
+            }
+        }
+    }
+
+    /// Whether the study sets `key`, a table holding it, or a key inside it.
+    fn touches(&self, key: &str) -> bool {
+        let inside = |a: &str, b: &str| a.strip_prefix(b).is_some_and(|r| r.starts_with('.'));
+        self.keys
+            .iter()
+            .any(|k| k == key || inside(key, k) || inside(k, key))
     }
 
     /// The `--set` overrides of one point: the base overrides, then one per key.

@@ -122,6 +122,11 @@ pub fn sweep(
 }
 
 /// Runs every point of the grid on `scenario` (with `base_overrides` first) and scores it.
+///
+/// A scenario that is unusable whatever the point (unreadable, an unknown key or kind, a wrong
+/// type, a missing key, a value the fixed `base_overrides` make invalid; checked at the grid's first
+/// and last points) is an error before the first run; a point the validation rejects is scored as
+/// `invalid`.
 pub fn sweep_with(
     scenario: &Path,
     base_overrides: &[String],
@@ -135,8 +140,12 @@ pub fn sweep_with(
         )));
     }
     let keys = grid.iter().map(|g| g.key.clone()).collect();
-    let probe: Vec<f64> = grid.iter().map(|g| g.a).collect();
-    let study = Study::new(scenario, base_overrides, keys, &probe, options.weights)?;
+    // probes: the first and the last point of the grid
+    let probes = [
+        grid.iter().map(|g| g.a).collect(),
+        grid.iter().map(|g| g.b).collect(),
+    ];
+    let study = Study::new(scenario, base_overrides, keys, &probes, options.weights)?;
     let points = grid_points(grid);
     let evaluated = study.evaluate_all(&points, options.jobs, options.progress, "sweep")?;
     Ok(SweepRecord {

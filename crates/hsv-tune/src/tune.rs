@@ -147,8 +147,11 @@ pub fn tune(
 /// Searches `space`: draws `budget` candidates, runs each on `scenario` with `base_overrides` then
 /// its own values as `--set` overrides, on `jobs` threads, and scores each by the one cost.
 ///
-/// Errors only when the study cannot start (empty box, zero budget, an unknown key, an unreadable
-/// scenario): candidates that are rejected or diverge are recorded with the failure cost.
+/// Errors, before the first run, only when the study cannot start: an empty box, a zero budget, or
+/// a scenario that is unusable whatever the candidate ([`TuneError::Scenario`]: unreadable, an
+/// unknown key or kind, a wrong type, a missing key, or a value the fixed `base_overrides` make
+/// invalid; checked at the box's corners and centre). Candidates that are rejected (out of a
+/// validated range, beyond a stability bound) or diverge are recorded with the failure cost.
 pub fn tune_with(
     scenario: &Path,
     base_overrides: &[String],
@@ -166,8 +169,12 @@ pub fn tune_with(
         ));
     }
     let keys = space.iter().map(|p| p.key.clone()).collect();
-    let probe: Vec<f64> = space.iter().map(|p| p.at_unit(0.5)).collect();
-    let study = Study::new(scenario, base_overrides, keys, &probe, options.weights)?;
+    // probes: the box's low corner, centre and high corner
+    let probes: Vec<Vec<f64>> = [0.0, 0.5, 1.0]
+        .iter()
+        .map(|&u| space.iter().map(|p| p.at_unit(u)).collect())
+        .collect();
+    let study = Study::new(scenario, base_overrides, keys, &probes, options.weights)?;
     let points = candidates(space, options.method, options.budget, options.seed);
     let evaluated = study.evaluate_all(&points, options.jobs, options.progress, "tune")?;
     let best = evaluated

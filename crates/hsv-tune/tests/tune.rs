@@ -393,3 +393,66 @@ fn sweeps_keep_grid_order() {
     let three = [grid.clone(), vec![GridSpec::parse("seed=1:2:2").unwrap()]].concat();
     assert!(sweep_with(&case1(), &base, &three, &options).is_err());
 }
+
+#[test]
+fn a_bad_base_scenario_stops_the_study_before_the_first_run_but_a_rejected_point_does_not() {
+    let grid = [GridSpec::parse("controller.smpc.v.t-s=0.3:0.4:2").unwrap()];
+    let space = [ParamSpec::parse("controller.smpc.v.t-s=0.3:0.4").unwrap()];
+    let options = SweepOptions {
+        jobs: 1,
+        progress: false,
+        ..SweepOptions::default()
+    };
+    // problems the study's values do not touch: what `hsv sim` reports for the same --set
+    for (set, needle) in [
+        (
+            "controller.kind=nonsense",
+            "key `controller.kind`: expected one of",
+        ),
+        ("controller.smpc.h.ts=2.0", "did you mean `t-s`"),
+        (
+            "controller.smpc.v.c=-1.0",
+            "key `controller.smpc.v.c`: expected",
+        ),
+        (
+            "run.t-final-s=0.0",
+            "key `run.t-final-s`: expected a finite number > 0",
+        ),
+    ] {
+        let base = vec![set.to_string()];
+        let sim = hsv_scenario::load_scenario(&case1(), &base)
+            .unwrap_err()
+            .to_string();
+        let e = sweep_with(&case1(), &base, &grid, &options).unwrap_err();
+        assert!(matches!(e, TuneError::Scenario(_)), "{e}");
+        assert!(e.to_string().contains(needle), "{e}");
+        assert_eq!(e.to_string(), sim, "sweep and sim say different things");
+        let e = tune_with(
+            &case1(),
+            &base,
+            &space,
+            &quiet(2, 1, SearchMethod::Random, 1),
+        )
+        .unwrap_err();
+        assert!(matches!(e, TuneError::Scenario(_)), "{e}");
+        assert_eq!(e.to_string(), sim, "tune and sim say different things");
+    }
+    // a bad fixed value at the study's own key is the study's to replace: it runs
+    let base = vec![
+        "run.t-final-s=0.05".to_string(),
+        "controller.smpc.v.t-s=-1.0".to_string(),
+    ];
+    let r = sweep_with(&case1(), &base, &grid, &options).unwrap();
+    assert!(r.points.iter().all(|e| e.outcome.termination != "invalid"));
+    // the study's values beyond a stability bound: scored as invalid, the study goes on
+    let base = vec!["run.t-final-s=0.05".to_string()];
+    let lambda = [GridSpec::parse("controller.smpc.v.lambda=0.5:2.0:2").unwrap()];
+    let r = sweep_with(&case1(), &base, &lambda, &options).unwrap();
+    assert_ne!(r.points[0].outcome.termination, "invalid");
+    assert_eq!(r.points[1].outcome.termination, "invalid");
+    assert!(
+        r.points[1].outcome.reason.contains("stability condition"),
+        "{}",
+        r.points[1].outcome.reason
+    );
+}

@@ -91,8 +91,8 @@ fn ppc_bsc_keeps_the_errors_inside_the_funnels_while_unsaturated() {
     let params = s
         .controller
         .params::<hsv_baselines::PpcBscParams>()
-        .expect("case1-ppc-bsc.toml is a ppc-bsc scenario")
-        .clone();
+        .copied()
+        .expect("case1-ppc-bsc.toml is a ppc-bsc scenario");
     let mut c = PpcBsc::new(
         NominalModel::new(s.vehicle.clone()),
         &params,
@@ -226,7 +226,7 @@ fn linear_tsmc_without_switching_is_the_smpc_with_zero_weights() {
         switching: hsv_baselines::Switching::BoundaryLayer,
         td: smpc.td,
     };
-    let mut tsmc = hsv_baselines::Tsmc::new(
+    let tsmc = hsv_baselines::Tsmc::new(
         NominalModel::new(s.vehicle.clone()),
         &p,
         ElevatorReference::Fixed(s.trim.delta_e),

@@ -9,7 +9,7 @@
 //! With a canard, CL_δe and CM_δe are replaced by CL_δe + k_ec CL_δc and CM_δe + k_ec CM_δc.
 
 use hsv_aero::{AeroState, CoefficientScaling, Vehicle, forces};
-use hsv_core::{Affine, Command, ControlModel, Plant, RigidState};
+use hsv_core::{Affine, Command, ControlModel, FlightPlant, Plant, RigidState};
 
 use crate::plant::{FahvPlant, FahvState, idx};
 
@@ -138,4 +138,32 @@ pub fn lumped_disturbances(
     let da = dx[idx::ALPHA] - model.angle_of_attack(&r, delta_e_ref).eval(r.q);
     let dq = dx[idx::Q] - model.pitch(&r, u.phi).eval(u.delta_e);
     [dv, dg, da, dq]
+}
+
+/// The FAHV as the engine flies it: its eleven states by name, the rigid part measured, and the true
+/// lumped disturbances of spec §4 against the nominal model of its own (unscaled) vehicle data.
+impl FlightPlant for FahvPlant {
+    fn state_names(&self) -> Vec<String> {
+        idx::NAMES.iter().map(|s| s.to_string()).collect()
+    }
+    #[inline]
+    fn rigid(&self, x: &FahvState) -> RigidState {
+        crate::plant::rigid(x)
+    }
+    fn lumped_disturbances(
+        &self,
+        t: f64,
+        x: &FahvState,
+        u: &Command,
+        delta_e_ref: f64,
+    ) -> Option<[f64; 4]> {
+        Some(lumped_disturbances(
+            self,
+            &NominalModelRef(&self.vehicle),
+            t,
+            x,
+            u,
+            delta_e_ref,
+        ))
+    }
 }

@@ -11,7 +11,7 @@
 //! [`DisturbanceTerm`]s (Case 3).
 
 use hsv_aero::{AeroState, CoefficientScaling, Forces, Vehicle, forces};
-use hsv_core::{Command, FlightPlant, Plant, RigidState};
+use hsv_core::{Command, Plant, RigidState};
 
 /// Indices into [`FahvState`].
 pub mod idx {
@@ -224,33 +224,5 @@ impl Plant for FahvPlant {
     fn derivative(&self, t: f64, x: &FahvState, u: &Command) -> FahvState {
         let f = self.forces(t, x, u);
         rhs(&self.vehicle, &f, self.perturbations.disturbance_at(t), x)
-    }
-}
-
-/// The FAHV as the engine flies it: its eleven states by name, the rigid part measured, and the true
-/// lumped disturbances of spec §4 against the nominal model of its own (unscaled) vehicle data.
-impl FlightPlant for FahvPlant {
-    fn state_names(&self) -> Vec<String> {
-        idx::NAMES.iter().map(|s| s.to_string()).collect()
-    }
-    #[inline]
-    fn rigid(&self, x: &FahvState) -> RigidState {
-        rigid(x)
-    }
-    fn lumped_disturbances(
-        &self,
-        t: f64,
-        x: &FahvState,
-        u: &Command,
-        delta_e_ref: f64,
-    ) -> Option<[f64; 4]> {
-        Some(crate::model::lumped_disturbances(
-            self,
-            &crate::model::NominalModelRef(&self.vehicle),
-            t,
-            x,
-            u,
-            delta_e_ref,
-        ))
     }
 }

@@ -76,7 +76,7 @@ impl<'a> Checks<'a> {
 
     /// Runs `f` with keys relative to `prefix` (appended to the current prefix).
     pub fn within<R>(&mut self, prefix: &str, f: impl FnOnce(&mut Self) -> R) -> R {
-        let outer = std::mem::replace(&mut self.prefix, String::new());
+        let outer = std::mem::take(&mut self.prefix);
         self.prefix = if outer.is_empty() {
             prefix.to_string()
         } else {

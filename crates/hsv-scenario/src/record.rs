@@ -151,9 +151,7 @@ impl CsvTrace {
             error: None,
             row: Vec::with_capacity(columns.len()),
         };
-        if let Err(e) = writeln!(w, "{}", columns.join(",")) {
-            return Err(e);
-        }
+        writeln!(w, "{}", columns.join(","))?;
         t.w = Some(w);
         Ok(t)
     }

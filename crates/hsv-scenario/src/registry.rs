@@ -654,6 +654,7 @@ impl Registry {
 
     /// Reads `[controller.<kind>]` (`table`, at dotted key `prefix`); `None` with a problem pushed
     /// for an unknown kind or an invalid table. `kind_key` is where the kind was named.
+    #[allow(clippy::too_many_arguments)] // the table, where it is, and what reads it
     pub(crate) fn read_controller(
         &self,
         kind: &str,
@@ -674,6 +675,7 @@ impl Registry {
     }
 
     /// Reads an observer table (without its `kind`).
+    #[allow(clippy::too_many_arguments)] // the table, where it is, and what reads it
     pub(crate) fn read_observer(
         &self,
         kind: &str,
@@ -694,6 +696,7 @@ impl Registry {
     }
 
     /// Reads the plant table (without its `kind`).
+    #[allow(clippy::too_many_arguments)] // the table, where it is, and what reads it
     pub(crate) fn read_plant(
         &self,
         kind: &str,

@@ -172,7 +172,7 @@ impl ControllerKind for Smpc {
     fn at_equilibrium(params: &SmpcParams) -> SmpcParams {
         SmpcParams {
             bumpless_start: true,
-            ..params.clone()
+            ..*params
         }
     }
 }

@@ -1,4 +1,4 @@
-//! `cargo xtask bench [FILTER] [criterion options…]`: runs the `hsv-bench` criterion benchmarks
+//! `cargo xtask bench \[FILTER\] \[criterion options…\]`: runs the `hsv-bench` criterion benchmarks
 //! (optimised), then reads every `<target>/criterion/**/new/estimates.json` with its
 //! `benchmark.json` and prints one table: the median, the median per step (the benchmark's declared
 //! throughput in elements = plant or control steps), and that per-step cost as a share of a 1 ms
@@ -11,7 +11,7 @@ use serde_json::Value;
 
 use crate::{cargo, root, status};
 
-/// The real-time budget per step [ns] (dt = 1 ms).
+/// The real-time budget per step \[ns\] (dt = 1 ms).
 const BUDGET_NS: f64 = 1e6;
 
 /// One benchmark's figures.
@@ -19,9 +19,9 @@ const BUDGET_NS: f64 = 1e6;
 pub struct Row {
     /// `group/function`.
     pub id: String,
-    /// Median of the sample [ns per iteration].
+    /// Median of the sample \[ns per iteration\].
     pub median_ns: f64,
-    /// 95 % confidence interval of the median [ns].
+    /// 95 % confidence interval of the median \[ns\].
     pub median_ci_ns: (f64, f64),
     /// Steps per iteration (criterion throughput, 1 when none is declared).
     pub steps: f64,

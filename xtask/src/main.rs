@@ -1,17 +1,17 @@
 //! `cargo xtask`: project automation (the rust-analyzer pattern: plain Rust, no extra tools).
 //!
-//! - `cargo xtask sim [SCENARIO.toml] [hsv sim options…]` — optimised build, run the scenario
+//! - `cargo xtask sim \[SCENARIO.toml\] \[hsv sim options…\]` — optimised build, run the scenario
 //!   (default `scenarios/case1-nominal.toml`), write outputs and the paper's figures.
-//! - `cargo xtask report [--quick] [--out DIR]` — every case × method of `scenarios/report.toml`:
+//! - `cargo xtask report \[--quick\] \[--out DIR\]` — every case × method of `scenarios/report.toml`:
 //!   the paper's tables and figures into `docs/results.md` and `docs/figures/` (`--quick`: shorter
 //!   runs, for CI; give `--out` elsewhere so the published figures stay).
 //! - `cargo xtask test` — the test suite (what CI runs): `cargo test --workspace`.
-//! - `cargo xtask proptest [CASES] [PARSER_CASES]` — the property tests (`prop_*`) with many cases:
+//! - `cargo xtask proptest \[CASES\] \[PARSER_CASES\]` — the property tests (`prop_*`) with many cases:
 //!   `PROPTEST_CASES` = CASES (default 10 000) for all, `HSV_PARSER_CASES` = PARSER_CASES (default
 //!   100 000) for the parser ones.
 //! - `cargo xtask ci` — formatting check, clippy with warnings denied, the tests.
-//! - `cargo xtask bench [FILTER] [--report-only]` — the criterion benchmarks of `hsv-bench` and a
-//!   table of medians and per-step costs against the 1 ms budget ([`bench`]).
+//! - `cargo xtask bench \[FILTER\] \[--report-only\]` — the criterion benchmarks of `hsv-bench` and a
+//!   table of medians and per-step costs against the 1 ms budget ([`mod@bench`]).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -111,6 +111,10 @@ fn ci() -> Result<()> {
         "warnings",
     ]);
     status(clippy)?;
+    let mut doc = cargo();
+    doc.args(["doc", "--workspace", "--no-deps"])
+        .env("RUSTDOCFLAGS", "-D warnings");
+    status(doc)?;
     test(&[])
 }
 

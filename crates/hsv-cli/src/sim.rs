@@ -14,7 +14,7 @@ use hsv_scenario::output::{Summary, run_to_dir};
 pub struct SimArgs {
     /// Scenario file.
     pub scenario: PathBuf,
-    /// Output folder (default: results/<scenario name>).
+    /// Output folder (default: `results/<scenario name>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Override a scenario key, e.g. --set run.t-final-s=60 (repeatable).

@@ -10,20 +10,20 @@
 /// condition) or a slow low-pass of the applied elevator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ElevatorReference {
-    /// A fixed δe⁻ [rad].
+    /// A fixed δe⁻ \[rad\].
     Fixed(f64),
-    /// A first-order low-pass of the applied δe with time constant `tau` [s] (≳ 30 s),
-    /// starting at `value` [rad].
+    /// A first-order low-pass of the applied δe with time constant `tau` \[s\] (≳ 30 s),
+    /// starting at `value` \[rad\].
     LowPass {
-        /// Time constant [s].
+        /// Time constant \[s\].
         tau: f64,
-        /// Current value [rad].
+        /// Current value \[rad\].
         value: f64,
     },
 }
 
 impl ElevatorReference {
-    /// The current δe⁻ [rad].
+    /// The current δe⁻ \[rad\].
     pub fn value(&self) -> f64 {
         match *self {
             ElevatorReference::Fixed(v) => v,
@@ -38,7 +38,7 @@ impl ElevatorReference {
         }
     }
 
-    /// Advances the low-pass over `dt` [s] toward the `applied` elevator [rad] (no-op when fixed).
+    /// Advances the low-pass over `dt` \[s\] toward the `applied` elevator \[rad\] (no-op when fixed).
     pub fn advance(&mut self, dt: f64, applied: f64) {
         if let ElevatorReference::LowPass { tau, value } = self {
             *value += (applied - *value) * (dt / *tau).min(1.0);

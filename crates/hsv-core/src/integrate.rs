@@ -1,4 +1,4 @@
-//! Fixed-step integration of a [`Plant`](crate::Plant): the classical fourth-order Runge–Kutta
+//! Fixed-step integration of a [`Plant`]: the classical fourth-order Runge–Kutta
 //! method the runner uses (spec `fahv-model.md` §3; error O(dt⁴), checked against an adaptive
 //! Dormand–Prince integrator in `hsv-dynamics`' tests).
 

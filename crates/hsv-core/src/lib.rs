@@ -67,7 +67,7 @@ pub trait Observer {
     type Input;
     /// What it returns.
     type Estimate;
-    /// Advances the observer over `dt` [s] with this step's `input` and returns the estimate.
+    /// Advances the observer over `dt` \[s\] with this step's `input` and returns the estimate.
     fn update(&mut self, dt: f64, input: &Self::Input) -> Self::Estimate;
     /// Returns the observer to its initial state (weights, internal states). Required: an observer
     /// that silently kept its state across runs would make a reused controller fly differently.
@@ -134,7 +134,7 @@ pub trait Controller {
     type Measurement;
     /// What it commands (before the runner's saturation).
     type Command;
-    /// Computes the command for this control step; `dt` [s] is the control period.
+    /// Computes the command for this control step; `dt` \[s\] is the control period.
     fn control(&mut self, dt: f64, r: &Self::Reference, y: &Self::Measurement) -> Self::Command;
     /// Internal signals of the last step, for the trace (allocation-free, fixed layout).
     fn telemetry(&self) -> ControlTelemetry {
@@ -237,12 +237,12 @@ pub type BoxedFahvController =
 /// Implemented by `hsv-dynamics` from nominal coefficients; controllers and observers only see this.
 pub trait ControlModel {
     /// Velocity channel V̇ = f_V + g_V φ: f_V = (T₀(α) cos α − D)/m − g sin γ, g_V = T_φ(α) cos α / m
-    /// [ft/s², ft/s² per unit φ]. `delta_e` [rad] enters the drag.
+    /// \[ft/s², ft/s² per unit φ\]. `delta_e` \[rad\] enters the drag.
     fn velocity(&self, x: &RigidState, delta_e: f64) -> Affine;
     /// Flight-path channel γ̇ = f_γ + g_γ α with the elevator lift at the fixed value `delta_e_ref`
-    /// [rad]: f_γ = q̄S(CL0 + CL_δe δe⁻)/(mV) − g cos γ/V [rad/s], g_γ = q̄S CL_α/(mV) [1/s].
+    /// \[rad\]: f_γ = q̄S(CL0 + CL_δe δe⁻)/(mV) − g cos γ/V \[rad/s\], g_γ = q̄S CL_α/(mV) \[1/s\].
     fn flight_path(&self, x: &RigidState, delta_e_ref: f64) -> Affine;
-    /// Angle-of-attack channel α̇ = f_α + q: f_α = −f_γ − g_γ α [rad/s], g_α = 1.
+    /// Angle-of-attack channel α̇ = f_α + q: f_α = −f_γ − g_γ α \[rad/s\], g_α = 1.
     fn angle_of_attack(&self, x: &RigidState, delta_e_ref: f64) -> Affine {
         let fg = self.flight_path(x, delta_e_ref);
         Affine {
@@ -250,9 +250,9 @@ pub trait ControlModel {
             g: 1.0,
         }
     }
-    /// Pitch channel q̇ = f_q + g_q δe: f_q = [z_T T + q̄Sc̄(CM0 + CM_α α + CM_α² α²)]/Iyy [rad/s²],
-    /// g_q = q̄Sc̄ CM_δe/Iyy [rad/s² per rad]; the thrust T uses the fuel ratio `phi` [-].
+    /// Pitch channel q̇ = f_q + g_q δe: f_q = \[z_T T + q̄Sc̄(CM0 + CM_α α + CM_α² α²)\]/Iyy \[rad/s²\],
+    /// g_q = q̄Sc̄ CM_δe/Iyy \[rad/s² per rad\]; the thrust T uses the fuel ratio `phi` \[-\].
     fn pitch(&self, x: &RigidState, phi: f64) -> Affine;
-    /// Gravitational acceleration g [ft/s²] the model uses.
+    /// Gravitational acceleration g \[ft/s²\] the model uses.
     fn gravity(&self) -> f64;
 }

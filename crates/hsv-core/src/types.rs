@@ -5,15 +5,15 @@
 /// The five rigid-body states the controllers measure (spec §3; elastic states are not measured).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RigidState {
-    /// Velocity V [ft/s].
+    /// Velocity V \[ft/s\].
     pub v: f64,
-    /// Flight-path angle γ [rad].
+    /// Flight-path angle γ \[rad\].
     pub gamma: f64,
-    /// Altitude h [ft].
+    /// Altitude h \[ft\].
     pub h: f64,
-    /// Angle of attack α [rad].
+    /// Angle of attack α \[rad\].
     pub alpha: f64,
-    /// Pitch rate q [rad/s].
+    /// Pitch rate q \[rad/s\].
     pub q: f64,
 }
 
@@ -29,9 +29,9 @@ impl RigidState {
 /// One channel of the control-oriented model, ż = f + g·u (spec §4).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Affine {
-    /// Drift term f [unit of ż].
+    /// Drift term f \[unit of ż\].
     pub f: f64,
-    /// Input gain g [unit of ż per unit of u].
+    /// Input gain g \[unit of ż per unit of u\].
     pub g: f64,
 }
 
@@ -87,39 +87,39 @@ impl Channel {
 /// Model-free observers (ELM, RBF) use `e` and `s`; model-based ones (ESO) use `z` and `model_rate`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ChannelSignals {
-    /// Tracking error e_z = z − z_d [unit of z].
+    /// Tracking error e_z = z − z_d \[unit of z\].
     pub e: f64,
-    /// Sliding surface s_z = e_z + c_z ∫e_z dt [unit of z].
+    /// Sliding surface s_z = e_z + c_z ∫e_z dt \[unit of z\].
     pub s: f64,
-    /// Measured channel state z [unit of z].
+    /// Measured channel state z \[unit of z\].
     pub z: f64,
-    /// Nominal model rate f + g·u with the input applied over the last step [unit of z per s].
+    /// Nominal model rate f + g·u with the input applied over the last step \[unit of z per s\].
     pub model_rate: f64,
 }
 
 /// The commanded trajectory for V and h with derivatives (spec §6.1 reference filter).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Reference {
-    /// V_d [ft/s].
+    /// V_d \[ft/s\].
     pub v: f64,
-    /// V̇_d [ft/s²].
+    /// V̇_d \[ft/s²\].
     pub v_dot: f64,
-    /// V̈_d [ft/s³].
+    /// V̈_d \[ft/s³\].
     pub v_ddot: f64,
-    /// h_d [ft].
+    /// h_d \[ft\].
     pub h: f64,
-    /// ḣ_d [ft/s].
+    /// ḣ_d \[ft/s\].
     pub h_dot: f64,
-    /// ḧ_d [ft/s²].
+    /// ḧ_d \[ft/s²\].
     pub h_ddot: f64,
 }
 
 /// The vehicle's inputs (spec §3).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Command {
-    /// Fuel equivalence ratio φ [-].
+    /// Fuel equivalence ratio φ \[-\].
     pub phi: f64,
-    /// Elevator deflection δe [rad].
+    /// Elevator deflection δe \[rad\].
     pub delta_e: f64,
 }
 
@@ -136,9 +136,9 @@ impl Command {
 /// integrators while an input is clipped (conditional-integration anti-windup).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InputLimits {
-    /// φ range [-] (default 0 to 1).
+    /// φ range \[-\] (default 0 to 1).
     pub phi: (f64, f64),
-    /// δe range [rad] (default −20° to 20°).
+    /// δe range \[rad\] (default −20° to 20°).
     pub delta_e: (f64, f64),
 }
 
@@ -168,7 +168,7 @@ impl InputLimits {
 /// What the controller measures each control step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Measurement {
-    /// Time t [s].
+    /// Time t \[s\].
     pub t: f64,
     /// Rigid-body states.
     pub x: RigidState,
@@ -179,15 +179,15 @@ pub struct Measurement {
 /// One channel's internal signals for the trace.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChannelTelemetry {
-    /// Command (reference or virtual command) z_d [unit of z].
+    /// Command (reference or virtual command) z_d \[unit of z\].
     pub command: f64,
-    /// Its derivative ż_d as used by the law [unit of z per s] (TD output for virtual commands).
+    /// Its derivative ż_d as used by the law \[unit of z per s\] (TD output for virtual commands).
     pub command_dot: f64,
-    /// Tracking error e_z [unit of z].
+    /// Tracking error e_z \[unit of z\].
     pub error: f64,
-    /// Sliding surface (or the law's equivalent error variable) [unit of z].
+    /// Sliding surface (or the law's equivalent error variable) \[unit of z\].
     pub surface: f64,
-    /// Disturbance estimate D̂_z [unit of z per s] (0 without an observer).
+    /// Disturbance estimate D̂_z \[unit of z per s\] (0 without an observer).
     pub estimate: f64,
 }
 

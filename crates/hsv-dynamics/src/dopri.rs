@@ -10,21 +10,21 @@ pub enum DopriError {
     /// The step size fell below the minimum (stiffness, a singularity or a non-finite state).
     #[error("dopri5: step size underflow at t = {t} s")]
     StepUnderflow {
-        /// Time reached [s].
+        /// Time reached \[s\].
         t: f64,
     },
     /// The interval runs backwards or is not finite (this integrator only steps forward).
     #[error("dopri5: interval [{t0}, {t1}] s is not a finite forward interval")]
     BadInterval {
-        /// Start [s].
+        /// Start \[s\].
         t0: f64,
-        /// End [s].
+        /// End \[s\].
         t1: f64,
     },
     /// Too many steps.
     #[error("dopri5: more than {max_steps} steps before t = {t} s")]
     TooManySteps {
-        /// Time reached [s].
+        /// Time reached \[s\].
         t: f64,
         /// The limit.
         max_steps: usize,

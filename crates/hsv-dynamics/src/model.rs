@@ -120,9 +120,9 @@ impl ControlModel for NominalModelRef<'_> {
     }
 }
 
-/// The true lumped disturbances [D_V, D_γ, D_α, D_q] of spec §4 at (t, x, u): the truth plant's rate
+/// The true lumped disturbances \[D_V, D_γ, D_α, D_q\] of spec §4 at (t, x, u): the truth plant's rate
 /// minus the nominal model's, each channel with its own input (φ, α, q, δe) and the fixed elevator
-/// value `delta_e_ref` [rad] in f_γ. Units: ft/s², rad/s, rad/s, rad/s².
+/// value `delta_e_ref` \[rad\] in f_γ. Units: ft/s², rad/s, rad/s, rad/s².
 pub fn lumped_disturbances(
     plant: &FahvPlant,
     model: &impl ControlModel,

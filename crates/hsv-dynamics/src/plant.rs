@@ -15,15 +15,15 @@ use hsv_core::{Command, Plant, RigidState};
 
 /// Indices into [`FahvState`].
 pub mod idx {
-    /// Velocity V [ft/s].
+    /// Velocity V \[ft/s\].
     pub const V: usize = 0;
-    /// Flight-path angle γ [rad].
+    /// Flight-path angle γ \[rad\].
     pub const GAMMA: usize = 1;
-    /// Altitude h [ft].
+    /// Altitude h \[ft\].
     pub const H: usize = 2;
-    /// Angle of attack α [rad].
+    /// Angle of attack α \[rad\].
     pub const ALPHA: usize = 3;
-    /// Pitch rate q [rad/s].
+    /// Pitch rate q \[rad/s\].
     pub const Q: usize = 4;
     /// Elastic displacement η_i is at `ETA[i]`, its rate at `ETA[i] + 1`.
     pub const ETA: [usize; 3] = [5, 7, 9];
@@ -33,7 +33,7 @@ pub mod idx {
     ];
 }
 
-/// The full state [V, γ, h, α, q, η1, η̇1, η2, η̇2, η3, η̇3] in ft, ft/s, rad, rad/s.
+/// The full state \[V, γ, h, α, q, η1, η̇1, η2, η̇2, η3, η̇3\] in ft, ft/s, rad, rad/s.
 pub type FahvState = [f64; 11];
 
 /// The rigid-body part of a full state.
@@ -50,11 +50,11 @@ pub fn rigid(x: &FahvState) -> RigidState {
 /// Which equation an external disturbance enters (spec §3: d_V, d_γ, d_q).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DisturbedChannel {
-    /// d_V [ft/s²].
+    /// d_V \[ft/s²\].
     V,
-    /// d_γ [rad/s].
+    /// d_γ \[rad/s\].
     Gamma,
-    /// d_q [rad/s²].
+    /// d_q \[rad/s²\].
     Q,
 }
 
@@ -63,21 +63,21 @@ pub enum DisturbedChannel {
 pub enum DisturbanceShape {
     /// A constant value.
     Constant {
-        /// Value [unit of the channel].
+        /// Value \[unit of the channel\].
         value: f64,
     },
     /// amplitude·sin(ω t + phase), t the absolute time.
     Sine {
-        /// Amplitude [unit of the channel].
+        /// Amplitude \[unit of the channel\].
         amplitude: f64,
-        /// Angular frequency ω [rad/s].
+        /// Angular frequency ω \[rad/s\].
         omega: f64,
-        /// Phase [rad].
+        /// Phase \[rad\].
         phase: f64,
     },
     /// slope·(t − t_start).
     Ramp {
-        /// Slope [unit of the channel per s].
+        /// Slope \[unit of the channel per s\].
         slope: f64,
     },
 }
@@ -88,9 +88,9 @@ pub enum DisturbanceShape {
 pub struct DisturbanceTerm {
     /// The equation it enters.
     pub channel: DisturbedChannel,
-    /// Start [s].
+    /// Start \[s\].
     pub t_start: f64,
-    /// End [s] (may be infinite).
+    /// End \[s\] (may be infinite).
     pub t_end: f64,
     /// Shape.
     pub shape: DisturbanceShape,
@@ -117,9 +117,9 @@ impl DisturbanceTerm {
 /// A coefficient scaling active on the closed window t_start ≤ t ≤ t_end (Case 2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScalingWindow {
-    /// Start [s].
+    /// Start \[s\].
     pub t_start: f64,
-    /// End [s] (may be infinite).
+    /// End \[s\] (may be infinite).
     pub t_end: f64,
     /// The factors.
     pub scale: CoefficientScaling,
@@ -142,7 +142,7 @@ impl Perturbations {
             .filter(|w| t >= w.t_start && t <= w.t_end)
             .fold(CoefficientScaling::NOMINAL, |acc, w| acc.compose(&w.scale))
     }
-    /// (d_V [ft/s²], d_γ [rad/s], d_q [rad/s²]) at t.
+    /// (d_V \[ft/s²\], d_γ \[rad/s\], d_q \[rad/s²\]) at t.
     pub fn disturbance_at(&self, t: f64) -> [f64; 3] {
         let mut d = [0.0; 3];
         for term in &self.disturbances {

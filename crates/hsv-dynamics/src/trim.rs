@@ -13,19 +13,19 @@ use hsv_aero::Vehicle;
 /// A level-cruise trim point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Trim {
-    /// Velocity V [ft/s].
+    /// Velocity V \[ft/s\].
     pub v: f64,
-    /// Altitude h [ft].
+    /// Altitude h \[ft\].
     pub h: f64,
-    /// Angle of attack α [rad].
+    /// Angle of attack α \[rad\].
     pub alpha: f64,
-    /// Elevator δe [rad].
+    /// Elevator δe \[rad\].
     pub delta_e: f64,
-    /// Fuel equivalence ratio φ [-].
+    /// Fuel equivalence ratio φ \[-\].
     pub phi: f64,
-    /// Static elastic deflections η1..η3 [-].
+    /// Static elastic deflections η1..η3 \[-\].
     pub eta: [f64; 3],
-    /// Residual (V̇ [ft/s²], γ̇ [rad/s], q̇ [rad/s²]) at the solution.
+    /// Residual (V̇ \[ft/s²\], γ̇ \[rad/s\], q̇ \[rad/s²\]) at the solution.
     pub residual: [f64; 3],
     /// Newton iterations used.
     pub iterations: usize,
@@ -65,9 +65,9 @@ pub enum TrimError {
         "trim condition invalid: velocity {v} ft/s, altitude {h} ft (need finite, velocity > 0)"
     )]
     InvalidCondition {
-        /// V [ft/s].
+        /// V \[ft/s\].
         v: f64,
-        /// h [ft].
+        /// h \[ft\].
         h: f64,
     },
     /// Newton's method did not converge.
@@ -75,9 +75,9 @@ pub enum TrimError {
         "trim did not converge at velocity {v} ft/s, altitude {h} ft after {iterations} iterations (scaled residual {residual:.3e})"
     )]
     NotConverged {
-        /// V [ft/s].
+        /// V \[ft/s\].
         v: f64,
-        /// h [ft].
+        /// h \[ft\].
         h: f64,
         /// Iterations used.
         iterations: usize,
@@ -165,7 +165,7 @@ fn residual_and_jacobian(
     (r, jac, eta)
 }
 
-/// Trims the vehicle in level cruise at `v` [ft/s], `h` [ft] with coefficient scaling `k`.
+/// Trims the vehicle in level cruise at `v` \[ft/s\], `h` \[ft\] with coefficient scaling `k`.
 pub fn trim(veh: &Vehicle, k: &CoefficientScaling, v: f64, h: f64) -> Result<Trim, TrimError> {
     if !(v.is_finite() && v > 0.0 && h.is_finite()) {
         return Err(TrimError::InvalidCondition { v, h });

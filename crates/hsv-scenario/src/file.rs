@@ -1,6 +1,6 @@
 //! The scenario file format (TOML, kebab-case keys with units in their names, unknown keys rejected).
 //!
-//! Layers: defaults (the `Default` impls and `#[serde(default)]` here) < the file < `--set key=value`
+//! Layers: defaults (the `Default` impls and `#\[serde(default)\]` here) < the file < `--set key=value`
 //! overrides ([`apply_overrides`]). See `docs/scenarios.md` for every key.
 
 use serde::Deserialize;
@@ -61,15 +61,15 @@ pub struct ScenarioFile {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
 pub struct NoiseFile {
-    /// σ of V [ft/s] (default 0).
+    /// σ of V \[ft/s\] (default 0).
     pub v_ft_s: f64,
-    /// σ of γ [deg] (default 0).
+    /// σ of γ \[deg\] (default 0).
     pub gamma_deg: f64,
-    /// σ of h [ft] (default 0).
+    /// σ of h \[ft\] (default 0).
     pub h_ft: f64,
-    /// σ of α [deg] (default 0).
+    /// σ of α \[deg\] (default 0).
     pub alpha_deg: f64,
-    /// σ of q [deg/s] (default 0).
+    /// σ of q \[deg/s\] (default 0).
     pub q_deg_s: f64,
 }
 
@@ -77,13 +77,13 @@ pub struct NoiseFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
 pub struct RunFile {
-    /// Duration [s] (default 600).
+    /// Duration \[s\] (default 600).
     pub t_final_s: f64,
-    /// Plant integration step [s] (default 0.001).
+    /// Plant integration step \[s\] (default 0.001).
     pub dt_s: f64,
-    /// Control period [s], a multiple of dt (default: dt).
+    /// Control period \[s\], a multiple of dt (default: dt).
     pub control_period_s: Option<f64>,
-    /// Trace recording period [s], a multiple of dt (default 0.01).
+    /// Trace recording period \[s\], a multiple of dt (default 0.01).
     pub record_period_s: f64,
 }
 
@@ -102,17 +102,17 @@ impl Default for RunFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
 pub struct InitialFile {
-    /// Trim velocity [ft/s] (default 7846.4).
+    /// Trim velocity \[ft/s\] (default 7846.4).
     pub velocity_ft_s: f64,
-    /// Trim altitude [ft] (default 85000).
+    /// Trim altitude \[ft\] (default 85000).
     pub altitude_ft: f64,
-    /// Offset added to V after trimming [ft/s] (default 0).
+    /// Offset added to V after trimming \[ft/s\] (default 0).
     pub velocity_offset_ft_s: f64,
-    /// Offset added to h after trimming [ft] (default 0).
+    /// Offset added to h after trimming \[ft\] (default 0).
     pub altitude_offset_ft: f64,
-    /// Offset added to α after trimming [deg] (default 0).
+    /// Offset added to α after trimming \[deg\] (default 0).
     pub alpha_offset_deg: f64,
-    /// Offset added to γ after trimming [deg] (default 0).
+    /// Offset added to γ after trimming \[deg\] (default 0).
     pub gamma_offset_deg: f64,
 }
 
@@ -133,11 +133,11 @@ impl Default for InitialFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
 pub struct ReferenceFile {
-    /// Velocity command V_c [ft/s] (default 8820).
+    /// Velocity command V_c \[ft/s\] (default 8820).
     pub velocity_command_ft_s: f64,
-    /// Altitude command h_c [ft] (default 86000).
+    /// Altitude command h_c \[ft\] (default 86000).
     pub altitude_command_ft: f64,
-    /// Natural frequency ω [rad/s] (default 0.03: ω² = 0.0009).
+    /// Natural frequency ω \[rad/s\] (default 0.03: ω² = 0.0009).
     pub omega_rad_s: f64,
     /// Damping ratio ζ (default 0.95: 2ζω = 0.057).
     pub zeta: f64,
@@ -158,13 +158,13 @@ impl Default for ReferenceFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
 pub struct LimitsFile {
-    /// φ lower limit [-] (default 0).
+    /// φ lower limit \[-\] (default 0).
     pub phi_min: f64,
-    /// φ upper limit [-] (default 1).
+    /// φ upper limit \[-\] (default 1).
     pub phi_max: f64,
-    /// δe lower limit [deg] (default −20).
+    /// δe lower limit \[deg\] (default −20).
     pub delta_e_min_deg: f64,
-    /// δe upper limit [deg] (default 20).
+    /// δe upper limit \[deg\] (default 20).
     pub delta_e_max_deg: f64,
 }
 
@@ -183,19 +183,19 @@ impl Default for LimitsFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
 pub struct EnvelopeFile {
-    /// [ft/s] (default 4000).
+    /// \[ft/s\] (default 4000).
     pub velocity_min_ft_s: f64,
-    /// [ft/s] (default 14000).
+    /// \[ft/s\] (default 14000).
     pub velocity_max_ft_s: f64,
-    /// [ft] (default 50000).
+    /// \[ft\] (default 50000).
     pub altitude_min_ft: f64,
-    /// [ft] (default 130000).
+    /// \[ft\] (default 130000).
     pub altitude_max_ft: f64,
-    /// |α| bound [deg] (default 20).
+    /// |α| bound \[deg\] (default 20).
     pub alpha_max_abs_deg: f64,
-    /// |γ| bound [deg] (default 30).
+    /// |γ| bound \[deg\] (default 30).
     pub gamma_max_abs_deg: f64,
-    /// |q| bound [deg/s] (default 90).
+    /// |q| bound \[deg/s\] (default 90).
     pub q_max_abs_deg_s: f64,
 }
 
@@ -258,13 +258,13 @@ pub struct ObserversFile {
     pub q: Option<toml::Table>,
 }
 
-/// `[[uncertainty]]`: coefficient factors on the truth plant over a window.
+/// `[\[uncertainty\]]`: coefficient factors on the truth plant over a window.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub struct UncertaintyFile {
-    /// Start [s].
+    /// Start \[s\].
     pub t_start_s: f64,
-    /// End [s] (default: never).
+    /// End \[s\] (default: never).
     #[serde(default = "infinity")]
     pub t_end_s: f64,
     /// Factor on CL (default 1).
@@ -288,29 +288,29 @@ fn infinity() -> f64 {
     f64::INFINITY
 }
 
-/// `[[disturbance]]`: an additive term in d_V, d_γ or d_q over a window.
+/// `[\[disturbance\]]`: an additive term in d_V, d_γ or d_q over a window.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub struct DisturbanceFile {
     /// `v` \[ft/s²\], `gamma` \[rad/s\] or `q` \[rad/s²\].
     pub channel: DisturbedChannelFile,
-    /// Start [s].
+    /// Start \[s\].
     pub t_start_s: f64,
-    /// End [s] (default: never).
+    /// End \[s\] (default: never).
     #[serde(default = "infinity")]
     pub t_end_s: f64,
     /// `constant`, `sine` or `ramp`.
     pub shape: ShapeKind,
-    /// Constant value or sine amplitude [channel unit] (not for ramps).
+    /// Constant value or sine amplitude \[channel unit\] (not for ramps).
     #[serde(default)]
     pub amplitude: f64,
-    /// Sine angular frequency [rad/s].
+    /// Sine angular frequency \[rad/s\].
     #[serde(default)]
     pub omega_rad_s: f64,
-    /// Sine phase [rad] (at absolute t = 0).
+    /// Sine phase \[rad\] (at absolute t = 0).
     #[serde(default)]
     pub phase_rad: f64,
-    /// Ramp slope [channel unit per s].
+    /// Ramp slope \[channel unit per s\].
     #[serde(default)]
     pub slope: f64,
     /// Overall factor (spec §6.1: k = 0.5 for this vehicle, 1 for the paper) (default 1).

@@ -18,21 +18,21 @@ use crate::settings::Settings;
 /// The end state of a run.
 #[derive(Debug, Clone, Serialize)]
 pub struct FinalState {
-    /// Time [s].
+    /// Time \[s\].
     pub t_s: f64,
-    /// V [ft/s].
+    /// V \[ft/s\].
     pub velocity_ft_s: f64,
-    /// h [ft].
+    /// h \[ft\].
     pub altitude_ft: f64,
-    /// γ [deg].
+    /// γ \[deg\].
     pub gamma_deg: f64,
-    /// α [deg].
+    /// α \[deg\].
     pub alpha_deg: f64,
-    /// q [deg/s].
+    /// q \[deg/s\].
     pub q_deg_s: f64,
-    /// φ applied [-].
+    /// φ applied \[-\].
     pub phi: f64,
-    /// δe applied [deg].
+    /// δe applied \[deg\].
     pub delta_e_deg: f64,
 }
 
@@ -41,7 +41,7 @@ pub struct FinalState {
 pub struct TerminationRecord {
     /// `completed`, `non-finite` or `envelope`.
     pub kind: String,
-    /// Time [s].
+    /// Time \[s\].
     pub t_s: f64,
     /// Human-readable reason.
     pub reason: String,
@@ -64,11 +64,11 @@ pub struct Summary {
     pub observers: [String; 4],
     /// Seed.
     pub seed: u64,
-    /// Plant step [s].
+    /// Plant step \[s\].
     pub dt_s: f64,
-    /// Control period [s].
+    /// Control period \[s\].
     pub control_period_s: f64,
-    /// Duration asked for [s].
+    /// Duration asked for \[s\].
     pub t_final_s: f64,
     /// How the run ended.
     pub termination: TerminationRecord,
@@ -78,7 +78,7 @@ pub struct Summary {
     pub final_state: FinalState,
     /// Plant steps taken.
     pub steps: usize,
-    /// Wall-clock time of the simulation loop [s].
+    /// Wall-clock time of the simulation loop \[s\].
     pub wall_time_s: f64,
 }
 

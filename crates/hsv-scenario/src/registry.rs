@@ -397,7 +397,7 @@ where
 }
 
 impl PlantSpec {
-    /// Flies a loop with this plant (see [`crate::fly::run`]).
+    /// Flies a loop with this plant (see [`crate::runner::run`]).
     pub fn fly(
         &self,
         ctx: &PlantContext,

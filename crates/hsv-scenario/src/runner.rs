@@ -1,5 +1,5 @@
 //! A scenario's closed loop: the pieces of a [`Settings`] as engine parts — [`plant`] (the FAHV
-//! truth plant), [`build_observers`], [`build_controller`], [`reference`], [`config`],
+//! truth plant), [`build_observers`], [`build_controller`], [`reference()`], [`config`],
 //! [`noise`], [`initial_state`] — and the runs: [`run`] (trace in memory), [`run_quiet`] (no
 //! trace: tune, sweep and campaign flights), [`run_with`] (a given controller), each flying the
 //! scenario's plant kind with the engine (`hsv_sim::Simulation::step` is the one loop step).

@@ -22,13 +22,13 @@ use crate::vehicle::load_vehicle;
 /// The reference filter of spec §6.1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReferenceSettings {
-    /// V_c [ft/s].
+    /// V_c \[ft/s\].
     pub v_command: f64,
-    /// h_c [ft].
+    /// h_c \[ft\].
     pub h_command: f64,
-    /// ω [rad/s].
+    /// ω \[rad/s\].
     pub omega: f64,
-    /// ζ [-].
+    /// ζ \[-\].
     pub zeta: f64,
 }
 
@@ -59,9 +59,9 @@ pub struct Settings {
     pub vehicle: Vehicle,
     /// Seed of the run's one random source.
     pub seed: u64,
-    /// Duration [s].
+    /// Duration \[s\].
     pub t_final: f64,
-    /// Plant step [s].
+    /// Plant step \[s\].
     pub dt: f64,
     /// Plant steps per control period.
     pub control_every: usize,
@@ -94,7 +94,7 @@ pub struct Settings {
 
 impl Settings {
     /// The interval in which the truth plant is perturbed: from the first window's start to the last
-    /// window's end, capped at t-final [s]. `None` for a nominal scenario.
+    /// window's end, capped at t-final \[s\]. `None` for a nominal scenario.
     pub fn perturbed_window(&self) -> Option<(f64, f64)> {
         let p = &self.perturbations;
         let starts = p

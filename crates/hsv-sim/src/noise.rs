@@ -5,7 +5,7 @@ use hsv_core::RigidState;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-/// Zero-mean Gaussian measurement noise on the rigid state \[V, γ, h, α, q\] (scenario `\[noise\]`).
+/// Zero-mean Gaussian measurement noise on the rigid state \[V, γ, h, α, q\] (scenario `[noise]`).
 ///
 /// Drawn from its own `ChaCha8Rng`, seeded with `seed ^ NOISE_SEED_SALT`, so that the observers'
 /// weights (drawn from the generator seeded with `seed`) do not change when noise is switched on.

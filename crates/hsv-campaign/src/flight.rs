@@ -8,7 +8,7 @@
 //!   parameter, in the campaign's parameter order, also for fixed ones (lo = hi), so fixing one
 //!   range does not shift the draws of the others.
 
-use hsv_scenario::{parse_scenario, run};
+use hsv_scenario::{parse_scenario, run_quiet};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 
@@ -141,7 +141,7 @@ impl Campaign {
         let f = self.flight(seed, index);
         let outcome = match parse_scenario(&self.scenario_text, &self.scenario_path, &f.overrides) {
             Err(e) => Outcome::invalid(&e.to_string()),
-            Ok(settings) => match run(&settings) {
+            Ok(settings) => match run_quiet(&settings) {
                 Err(e) => Outcome::invalid(&e.to_string()),
                 Ok(out) => {
                     let m = &out.metrics;

@@ -178,7 +178,7 @@ impl Study {
                 t_final_s: 0.0,
                 metrics: None,
             },
-            Ok(settings) => match hsv_scenario::run(&settings) {
+            Ok(settings) => match hsv_scenario::run_quiet(&settings) {
                 Err(e) => Outcome {
                     termination: "invalid".into(),
                     reason: one_line(&e.to_string()),

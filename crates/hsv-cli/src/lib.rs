@@ -27,6 +27,11 @@
 //!   `hsv campaign-merge DIR… --out DIR`, `hsv campaign-plot DIR… --out STEM` — Monte Carlo
 //!   campaigns (`docs/campaigns.md`).
 
+#[doc = include_str!("../../../docs/extending.md")]
+///
+/// (`docs/extending.md`, included here so that its examples are compiled and run as doctests.)
+pub mod extending {}
+
 pub mod campaign;
 pub mod closed_loop;
 pub mod linear;

@@ -141,9 +141,18 @@ impl App {
                 };
             }
         };
-        if self.registry.install().is_err() {
-            eprintln!("error: a registry of component kinds was installed already in this process");
-            return ExitCode::from(2);
+        if let Err(mine) = self.registry.install() {
+            // a second App in the same process (a test, say) may run with the same kinds
+            let installed = Registry::installed();
+            let same = installed.controller_kinds() == mine.controller_kinds()
+                && installed.observer_kinds() == mine.observer_kinds()
+                && installed.plant_kinds() == mine.plant_kinds();
+            if !same {
+                eprintln!(
+                    "error: another registry of component kinds was installed already in this process"
+                );
+                return ExitCode::from(2);
+            }
         }
         let result = match cli.command {
             Command::Sim(a) => sim::run(a),

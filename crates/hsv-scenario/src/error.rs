@@ -148,9 +148,12 @@ pub enum BuildError {
     /// TSMC or PPC-BSC parameters.
     #[error(transparent)]
     Baseline(#[from] hsv_baselines::BaselineError),
-    /// A user component's own error, or a part missing from the context.
+    /// A part missing from the context, or another error said in words.
     #[error("{0}")]
     Other(String),
+    /// A user component's own error (its source chain kept).
+    #[error(transparent)]
+    Component(Box<dyn std::error::Error + Send + Sync>),
 }
 
 /// Why a run (or a closed-loop linearisation) could not be done.

@@ -37,7 +37,9 @@ pub use runner::{
     Termination, build_controller, initial_state, run, run_quiet, run_with, simulation,
     simulation_with, trace_columns,
 };
-pub use settings::{Settings, load_scenario, parse_scenario};
+pub use settings::{
+    Settings, load_scenario, load_scenario_with, parse_scenario, parse_scenario_with,
+};
 pub use vehicle::{load_vehicle, parse_vehicle};
 
 /// The workspace root (for tests and tools that find `vehicles/` and `scenarios/`).

@@ -113,8 +113,18 @@ impl Settings {
     }
 }
 
-/// Loads a scenario file with `--set` overrides and validates it.
+/// Loads a scenario file with `--set` overrides and validates it with the installed registry
+/// ([`Registry::installed`]: hsv's kinds unless a user's registry was installed).
 pub fn load_scenario(path: &Path, overrides: &[String]) -> Result<Settings, LoadError> {
+    load_scenario_with(Registry::installed(), path, overrides)
+}
+
+/// [`load_scenario`] with a given registry.
+pub fn load_scenario_with(
+    registry: &Registry,
+    path: &Path,
+    overrides: &[String],
+) -> Result<Settings, LoadError> {
     let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
         path: path.to_path_buf(),
         source,
@@ -123,7 +133,7 @@ pub fn load_scenario(path: &Path, overrides: &[String]) -> Result<Settings, Load
         path: path.to_path_buf(),
         problems: vec![p],
     })?;
-    parse_scenario(text, path, overrides)
+    parse_scenario_with(registry, text, path, overrides)
 }
 
 /// Parses and validates scenario text with the installed registry ([`Registry::installed`]);

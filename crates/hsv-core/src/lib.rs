@@ -162,60 +162,41 @@ pub trait Controller {
     }
 }
 
-/// A boxed controller is a controller (so the engine can hold `Box<dyn Controller …>` chosen by a
-/// file as well as a concrete type).
-impl<T: Controller + ?Sized> Controller for Box<T> {
-    type Reference = T::Reference;
-    type Measurement = T::Measurement;
-    type Command = T::Command;
-    #[inline]
-    fn control(&mut self, dt: f64, r: &Self::Reference, y: &Self::Measurement) -> Self::Command {
-        (**self).control(dt, r, y)
-    }
-    #[inline]
-    fn telemetry(&self) -> ControlTelemetry {
-        (**self).telemetry()
-    }
-    fn name(&self) -> String {
-        (**self).name()
-    }
-    fn reset(&mut self) {
-        (**self).reset()
-    }
-    fn save_state(&self, out: &mut Vec<f64>) -> Result<(), StateNotExposed> {
-        (**self).save_state(out)
-    }
-    fn load_state(&mut self, input: &mut &[f64]) -> Result<(), StateNotExposed> {
-        (**self).load_state(input)
-    }
+/// A controller behind a pointer (`Box`, `&mut`) is a controller: every method forwards.
+macro_rules! forward_controller {
+    ($($ptr:tt)*) => {
+        impl<T: Controller + ?Sized> Controller for $($ptr)* {
+            type Reference = T::Reference;
+            type Measurement = T::Measurement;
+            type Command = T::Command;
+            #[inline]
+            fn control(&mut self, dt: f64, r: &Self::Reference, y: &Self::Measurement) -> Self::Command {
+                (**self).control(dt, r, y)
+            }
+            #[inline]
+            fn telemetry(&self) -> ControlTelemetry {
+                (**self).telemetry()
+            }
+            fn name(&self) -> String {
+                (**self).name()
+            }
+            fn reset(&mut self) {
+                (**self).reset()
+            }
+            fn save_state(&self, out: &mut Vec<f64>) -> Result<(), StateNotExposed> {
+                (**self).save_state(out)
+            }
+            fn load_state(&mut self, input: &mut &[f64]) -> Result<(), StateNotExposed> {
+                (**self).load_state(input)
+            }
+        }
+    };
 }
 
-/// A mutably borrowed controller is a controller (so a caller can fly its own value and keep it).
-impl<T: Controller + ?Sized> Controller for &mut T {
-    type Reference = T::Reference;
-    type Measurement = T::Measurement;
-    type Command = T::Command;
-    #[inline]
-    fn control(&mut self, dt: f64, r: &Self::Reference, y: &Self::Measurement) -> Self::Command {
-        (**self).control(dt, r, y)
-    }
-    #[inline]
-    fn telemetry(&self) -> ControlTelemetry {
-        (**self).telemetry()
-    }
-    fn name(&self) -> String {
-        (**self).name()
-    }
-    fn reset(&mut self) {
-        (**self).reset()
-    }
-    fn save_state(&self, out: &mut Vec<f64>) -> Result<(), StateNotExposed> {
-        (**self).save_state(out)
-    }
-    fn load_state(&mut self, input: &mut &[f64]) -> Result<(), StateNotExposed> {
-        (**self).load_state(input)
-    }
-}
+// so the engine can hold a `Box<dyn Controller …>` chosen by a file as well as a concrete type, and
+// a caller can fly its own value and keep it
+forward_controller!(Box<T>);
+forward_controller!(&mut T);
 
 /// A controller of the longitudinal vocabulary: the references of V and h in, (φ, δe) out.
 pub trait FlightController:

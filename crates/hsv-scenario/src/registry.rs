@@ -418,6 +418,23 @@ impl PlantSpec {
     }
 }
 
+/// A validated component of kind `K` named `kind`, erased to `V` by `erase`.
+fn valid<K, P, V: ?Sized>(
+    kind: &str,
+    params: P,
+    ctx: Option<ObserverContext>,
+    erase: impl FnOnce(Valid<K, P>) -> Arc<V>,
+) -> Spec<V> {
+    Spec {
+        kind: kind.to_string(),
+        inner: erase(Valid {
+            params,
+            ctx,
+            kind: std::marker::PhantomData,
+        }),
+    }
+}
+
 /// Reads a component table: serde for its shape (structural problems), then `validate`.
 fn read<F: DeserializeOwned, P>(
     table: toml::Table,
@@ -526,17 +543,10 @@ impl Registry {
     pub fn controller<K: ControllerKind>(mut self, name: &str) -> Self {
         let kind = name.to_string();
         let read: ControllerReader = Box::new(move |table, prefix, source, ctx, checks| {
-            let params = read::<K::File, K::Params>(table, prefix, source, checks, |f, c| {
-                K::validate(f, ctx, c)
-            })?;
-            Some(Spec {
-                kind: kind.clone(),
-                inner: Arc::new(Valid::<K, K::Params> {
-                    params,
-                    ctx: None,
-                    kind: std::marker::PhantomData,
-                }),
-            })
+            read::<K::File, K::Params>(table, prefix, source, checks, |f, c| K::validate(f, ctx, c))
+                .map(|params| {
+                    valid::<K, _, dyn ValidController>(&kind, params, None, |v| Arc::new(v))
+                })
         });
         self.controllers.insert(
             name.to_string(),
@@ -553,17 +563,10 @@ impl Registry {
     pub fn observer<K: ObserverKind>(mut self, name: &str) -> Self {
         let kind = name.to_string();
         let read: ObserverReader = Box::new(move |table, prefix, source, ctx, checks| {
-            let params = read::<K::File, K::Params>(table, prefix, source, checks, |f, c| {
-                K::validate(f, ctx, c)
-            })?;
-            Some(Spec {
-                kind: kind.clone(),
-                inner: Arc::new(Valid::<K, K::Params> {
-                    params,
-                    ctx: Some(*ctx),
-                    kind: std::marker::PhantomData,
-                }),
-            })
+            read::<K::File, K::Params>(table, prefix, source, checks, |f, c| K::validate(f, ctx, c))
+                .map(|params| {
+                    valid::<K, _, dyn ValidObserver>(&kind, params, Some(*ctx), |v| Arc::new(v))
+                })
         });
         self.observers
             .insert(name.to_string(), (read, shape::<K::File>()));
@@ -577,17 +580,8 @@ impl Registry {
     {
         let kind = name.to_string();
         let read: PlantReader = Box::new(move |table, prefix, source, ctx, checks| {
-            let params = read::<K::File, K::Params>(table, prefix, source, checks, |f, c| {
-                K::validate(f, ctx, c)
-            })?;
-            Some(Spec {
-                kind: kind.clone(),
-                inner: Arc::new(Valid::<K, K::Params> {
-                    params,
-                    ctx: None,
-                    kind: std::marker::PhantomData,
-                }),
-            })
+            read::<K::File, K::Params>(table, prefix, source, checks, |f, c| K::validate(f, ctx, c))
+                .map(|params| valid::<K, _, dyn ValidPlant>(&kind, params, None, |v| Arc::new(v)))
         });
         self.plants
             .insert(name.to_string(), (read, shape::<K::File>()));

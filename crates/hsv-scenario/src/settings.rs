@@ -282,9 +282,12 @@ fn read_controller(
         }
         None => None,
     };
-    // tables of the other registered kinds have no effect
+    // tables of the other registered kinds have no effect (an unknown kind is reported alone)
+    let known = kind
+        .as_deref()
+        .is_some_and(|k| registry.controller_kinds().contains(&k));
     for other in registry.controller_kinds() {
-        if t.remove(other).is_some() {
+        if t.remove(other).is_some() && known {
             c.push(
                 &format!("controller.{other}"),
                 format!(

@@ -15,6 +15,7 @@
 //! Steps with `dt` not finite or not positive, or with a non-finite `e` or `s`, leave the weights
 //! untouched (the estimate is still computed, so a non-finite input shows in the output).
 
+use crate::ElmError;
 use hsv_core::{ChannelSignals, Observer, StateNotExposed, take_state};
 
 /// A feature map H: R → Rⁿ, evaluated into a caller-owned buffer (allocation-free).
@@ -25,95 +26,81 @@ pub trait FeatureMap {
     fn eval(&self, e: f64, out: &mut [f64]);
 }
 
-/// The adaptation law's parameters, shared by the ELM and RBF observers (unchecked).
+/// The adaptation law β̂̇ = η (s Hᵀ − σ β̂), ‖β̂‖ ≤ β_max (module docs), shared by the ELM and RBF
+/// observers: the `adaptation` field of [`ElmParams`](crate::ElmParams) and of
+/// `hsv_observers::RbfParams` (unchecked; see [`Adaptation::check`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AdaptationLaw {
-    /// Learning rate η [1/s²] (≥ 0, finite).
+pub struct Adaptation {
+    /// Learning rate η \[1/s²\] (≥ 0, finite; each observer's default is its critical-damping
+    /// value for the channel's prediction horizon).
     pub learning_rate: f64,
-    /// Initial value of every weight [unit of D] (finite).
+    /// Initial value of every weight (β̂₀ of the ELM, W0 of the RBF) \[unit of D\] (default 0;
+    /// finite).
     pub initial_weight: f64,
-    /// σ-modification leakage σ \[s\] (≥ 0, finite): the weights decay at rate η·σ [1/s] when s = 0.
+    /// σ-modification leakage σ \[s\] (default 0 = the paper's law; ≥ 0, finite): the weights decay
+    /// at rate η·σ \[1/s\] when s = 0.
     pub leakage: f64,
-    /// Radius β_max of the ball the weight vector is projected onto [unit of D] (> 0, finite), or
-    /// `None` for no projection.
-    pub weight_bound: Option<f64>,
+    /// Radius β_max of the ball the weight vector is projected onto \[unit of D\] (default `None` =
+    /// no projection; > 0, finite).
+    pub bound: Option<f64>,
 }
 
-/// Which field of an [`AdaptationLaw`] is invalid (each observer maps it to its own field name).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum LawField {
-    /// [`AdaptationLaw::learning_rate`].
-    LearningRate,
-    /// [`AdaptationLaw::initial_weight`].
-    InitialWeight,
-    /// [`AdaptationLaw::leakage`].
-    Leakage,
-    /// [`AdaptationLaw::weight_bound`].
-    WeightBound,
-}
+impl Adaptation {
+    /// The documented defaults with learning rate η = `learning_rate` \[1/s²\]: every weight
+    /// starts at 0, no leakage (the paper's law, Eq. 13), no projection.
+    pub const fn new(learning_rate: f64) -> Adaptation {
+        Adaptation {
+            learning_rate,
+            initial_weight: 0.0,
+            leakage: 0.0,
+            bound: None,
+        }
+    }
 
-/// An [`AdaptationLaw`] field outside its range.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LawViolation {
-    /// The field.
-    pub field: LawField,
-    /// The valid range, in words.
-    pub expected: &'static str,
-    /// The value found.
-    pub found: f64,
-}
-
-impl AdaptationLaw {
     /// Validates the law for `n` weights: η ≥ 0, σ ≥ 0, the initial weight finite, the bound > 0,
-    /// and the initial weight vector inside the bound (|initial_weight|·√n ≤ β_max).
-    pub fn check(&self, n: usize) -> Result<CheckedLaw, LawViolation> {
+    /// and the initial weight vector inside the bound (|initial_weight|·√n ≤ β_max). Errors name
+    /// the field (`learning_rate`, `initial_weight`, `leakage`, `bound`), the expected range and
+    /// the value found.
+    pub fn check(&self, n: usize) -> Result<CheckedAdaptation, ElmError> {
         let bad = |field, expected, found| {
-            Err(LawViolation {
+            Err(ElmError::InvalidParam {
                 field,
                 expected,
                 found,
             })
         };
         if !(self.learning_rate.is_finite() && self.learning_rate >= 0.0) {
-            return bad(
-                LawField::LearningRate,
-                "a finite value >= 0",
-                self.learning_rate,
-            );
+            return bad("learning_rate", "a finite value >= 0", self.learning_rate);
         }
         if !self.initial_weight.is_finite() {
-            return bad(
-                LawField::InitialWeight,
-                "a finite value",
-                self.initial_weight,
-            );
+            return bad("initial_weight", "a finite value", self.initial_weight);
         }
         if !(self.leakage.is_finite() && self.leakage >= 0.0) {
-            return bad(LawField::Leakage, "a finite value >= 0", self.leakage);
+            return bad("leakage", "a finite value >= 0", self.leakage);
         }
-        if let Some(b) = self.weight_bound {
+        if let Some(b) = self.bound {
             if !(b.is_finite() && b > 0.0) {
-                return bad(LawField::WeightBound, "a finite value > 0", b);
+                return bad("bound", "a finite value > 0", b);
             }
             if self.initial_weight.abs() * (n as f64).sqrt() > b {
                 return bad(
-                    LawField::InitialWeight,
+                    "initial_weight",
                     "|initial weight|·sqrt(n) within the weight bound",
                     self.initial_weight,
                 );
             }
         }
-        Ok(CheckedLaw(*self))
+        Ok(CheckedAdaptation(*self))
     }
 }
 
-/// An [`AdaptationLaw`] that passed [`AdaptationLaw::check`].
+/// An [`Adaptation`] that passed [`Adaptation::check`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CheckedLaw(AdaptationLaw);
+pub struct CheckedAdaptation(Adaptation);
 
-impl CheckedLaw {
+impl CheckedAdaptation {
     /// The validated law.
-    pub fn get(&self) -> &AdaptationLaw {
+    pub fn get(&self) -> &Adaptation {
         &self.0
     }
 }
@@ -122,7 +109,7 @@ impl CheckedLaw {
 #[derive(Debug, Clone)]
 pub struct AdaptiveLinearObserver<F> {
     features: F,
-    law: AdaptationLaw,
+    law: Adaptation,
     weights: Vec<f64>,
     hidden: Vec<f64>,
     estimate: f64,
@@ -131,7 +118,7 @@ pub struct AdaptiveLinearObserver<F> {
 impl<F: FeatureMap> AdaptiveLinearObserver<F> {
     /// Builds the observer with every weight at the law's initial value (projected onto the bound
     /// if the law was checked for a different feature count). Allocates its two buffers here.
-    pub fn new(features: F, law: CheckedLaw) -> Self {
+    pub fn new(features: F, law: CheckedAdaptation) -> Self {
         let n = features.dim();
         let mut obs = AdaptiveLinearObserver {
             features,
@@ -153,7 +140,7 @@ impl<F: FeatureMap> AdaptiveLinearObserver<F> {
             for (w, h) in self.weights.iter_mut().zip(&self.hidden) {
                 *w = (*w + gain * h) * shrink;
             }
-            if let Some(bound) = self.law.weight_bound {
+            if let Some(bound) = self.law.bound {
                 project(&mut self.weights, bound);
             }
         }
@@ -164,7 +151,7 @@ impl<F: FeatureMap> AdaptiveLinearObserver<F> {
     /// Returns the weights to their initial value and the hidden output to H(0).
     pub fn reset(&mut self) {
         self.weights.fill(self.law.initial_weight);
-        if let Some(bound) = self.law.weight_bound {
+        if let Some(bound) = self.law.bound {
             project(&mut self.weights, bound);
         }
         self.features.eval(0.0, &mut self.hidden);
@@ -192,7 +179,7 @@ impl<F: FeatureMap> AdaptiveLinearObserver<F> {
     }
 
     /// The adaptation law.
-    pub fn law(&self) -> &AdaptationLaw {
+    pub fn adaptation(&self) -> &Adaptation {
         &self.law
     }
 }
@@ -249,12 +236,12 @@ mod tests {
         }
     }
 
-    fn law(eta: f64, w0: f64, sigma: f64, bound: Option<f64>) -> CheckedLaw {
-        AdaptationLaw {
+    fn law(eta: f64, w0: f64, sigma: f64, bound: Option<f64>) -> CheckedAdaptation {
+        Adaptation {
             learning_rate: eta,
             initial_weight: w0,
             leakage: sigma,
-            weight_bound: bound,
+            bound,
         }
         .check(2)
         .unwrap()
@@ -295,58 +282,66 @@ mod tests {
 
     #[test]
     fn law_fields_are_checked() {
-        let ok = AdaptationLaw {
-            learning_rate: 1.0,
-            initial_weight: 0.0,
-            leakage: 0.0,
-            weight_bound: None,
-        };
+        let ok = Adaptation::new(1.0);
         let cases = [
             (
-                LawField::LearningRate,
-                AdaptationLaw {
+                "learning_rate",
+                Adaptation {
                     learning_rate: -1.0,
                     ..ok
                 },
             ),
             (
-                LawField::InitialWeight,
-                AdaptationLaw {
+                "initial_weight",
+                Adaptation {
                     initial_weight: f64::NAN,
                     ..ok
                 },
             ),
             (
-                LawField::Leakage,
-                AdaptationLaw {
+                "leakage",
+                Adaptation {
                     leakage: f64::INFINITY,
                     ..ok
                 },
             ),
             (
-                LawField::WeightBound,
-                AdaptationLaw {
-                    weight_bound: Some(0.0),
+                "bound",
+                Adaptation {
+                    bound: Some(0.0),
                     ..ok
                 },
             ),
             (
-                LawField::InitialWeight,
-                AdaptationLaw {
+                "initial_weight",
+                Adaptation {
                     initial_weight: 1.0,
-                    weight_bound: Some(1.0),
+                    bound: Some(1.0),
                     ..ok
                 },
             ),
         ];
         for (field, l) in cases {
-            assert_eq!(l.check(2).unwrap_err().field, field);
+            match l.check(2) {
+                Err(ElmError::InvalidParam { field: f, .. }) => assert_eq!(f, field, "{l:?}"),
+                Ok(_) => panic!("{field} accepted in {l:?}"),
+            }
         }
+        assert_eq!(
+            Adaptation {
+                leakage: -0.5,
+                ..ok
+            }
+            .check(2)
+            .unwrap_err()
+            .to_string(),
+            "invalid leakage: expected a finite value >= 0, found -0.5"
+        );
         // η = 0 (frozen weights) is allowed; |w0|·√2 = 0.7 < 1 is inside the bound
-        AdaptationLaw {
+        Adaptation {
             learning_rate: 0.0,
             initial_weight: 0.5,
-            weight_bound: Some(1.0),
+            bound: Some(1.0),
             ..ok
         }
         .check(2)

@@ -1,16 +1,13 @@
 //! [`ElmObserver`]: Eq. 9 and 13 on the [`AdaptiveLinearObserver`] core with sigmoid features.
 
-use crate::adaptive::{AdaptationLaw, AdaptiveLinearObserver, CheckedLaw, FeatureMap};
-use crate::{ElmError, channel_error_scale, law_error, nominal_prediction_horizon};
+use crate::adaptive::{Adaptation, AdaptiveLinearObserver, CheckedAdaptation, FeatureMap};
+use crate::{ElmError, channel_error_scale, nominal_prediction_horizon};
 use hsv_core::{Channel, ChannelSignals, Observer};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// Largest hidden-layer size accepted (guards against absurd allocations).
 const MAX_HIDDEN: usize = 1 << 16;
-
-/// Names of the ELM's adaptation-law fields, in [`crate::LawField`] order.
-const LAW_NAMES: [&str; 4] = ["learning_rate", "beta0", "leakage", "beta_bound"];
 
 /// The critical-damping learning rate η_crit = 1/(n T²) [1/s²] for `hidden` = n neurons and the
 /// channel's prediction horizon `t_pred` = T \[s\] (crate docs: η‖H‖² = 1/(4T²) with ‖H‖² ≈ n/4).
@@ -28,21 +25,16 @@ pub fn critical_learning_rate(hidden: usize, t_pred: f64) -> f64 {
 pub struct ElmParams {
     /// Hidden neurons n [-] (default 20; 1 ≤ n ≤ 65536).
     pub hidden: usize,
-    /// Learning rate η [1/s²] (default η_crit = 1/(n T²) = 0.05 for n = 20, T = 1 s; ≥ 0).
-    pub learning_rate: f64,
     /// Error scale e_ref [unit of e] (default 1, the V channel's 1 ft/s; > 0): ω is divided by it.
     pub input_scale: f64,
     /// Input-weight range w [-] (default 1; ≥ 0): ω_i ~ U(−w, w)/e_ref.
     pub weight_range: f64,
     /// Bias range b_max [-] (default 1; ≥ 0): b_i ~ U(−b_max, b_max).
     pub bias_range: f64,
-    /// Initial value of every output weight β̂_i [unit of D] (default 0).
-    pub beta0: f64,
-    /// σ-modification leakage σ \[s\] (default 0 = the paper's law; ≥ 0): β̂̇ = η(sHᵀ − σβ̂), so the
-    /// weights decay at η·σ [1/s] when s = 0.
-    pub leakage: f64,
-    /// Projection radius for ‖β̂‖ [unit of D] (default `None` = no projection; > 0).
-    pub beta_bound: Option<f64>,
+    /// The adaptation of the output weights β̂ (default [`Adaptation::new`]`(η_crit)`: learning
+    /// rate η_crit = 1/(n T²) = 0.05 \[1/s²\] for n = 20, T = 1 s, β̂₀ = 0, no leakage, no
+    /// projection of ‖β̂‖).
+    pub adaptation: Adaptation,
 }
 
 impl Default for ElmParams {
@@ -64,23 +56,10 @@ impl ElmParams {
         let hidden = 20;
         ElmParams {
             hidden,
-            learning_rate: critical_learning_rate(hidden, t_pred),
             input_scale: channel_error_scale(channel),
             weight_range: 1.0,
             bias_range: 1.0,
-            beta0: 0.0,
-            leakage: 0.0,
-            beta_bound: None,
-        }
-    }
-
-    /// The adaptation-law part of these parameters.
-    pub fn law(&self) -> AdaptationLaw {
-        AdaptationLaw {
-            learning_rate: self.learning_rate,
-            initial_weight: self.beta0,
-            leakage: self.leakage,
-            weight_bound: self.beta_bound,
+            adaptation: Adaptation::new(critical_learning_rate(hidden, t_pred)),
         }
     }
 
@@ -93,10 +72,7 @@ impl ElmParams {
                 found: self.hidden as f64,
             });
         }
-        let law = self
-            .law()
-            .check(self.hidden)
-            .map_err(|v| law_error(v, LAW_NAMES))?;
+        let adaptation = self.adaptation.check(self.hidden)?;
         if !(self.input_scale.is_finite() && self.input_scale > 0.0) {
             return Err(ElmError::InvalidParam {
                 field: "input_scale",
@@ -116,7 +92,10 @@ impl ElmParams {
                 });
             }
         }
-        Ok(CheckedElmParams { params: *self, law })
+        Ok(CheckedElmParams {
+            params: *self,
+            adaptation,
+        })
     }
 }
 
@@ -124,7 +103,7 @@ impl ElmParams {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CheckedElmParams {
     params: ElmParams,
-    law: CheckedLaw,
+    adaptation: CheckedAdaptation,
 }
 
 impl CheckedElmParams {
@@ -203,7 +182,7 @@ impl ElmObserver {
             SigmoidFeatures::draw(p.hidden, p.weight_range, p.bias_range, p.input_scale, rng);
         ElmObserver {
             params: p,
-            core: AdaptiveLinearObserver::new(features, params.law),
+            core: AdaptiveLinearObserver::new(features, params.adaptation),
         }
     }
 

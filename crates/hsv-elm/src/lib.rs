@@ -25,8 +25,8 @@
 //! ω_i ~ U(−w, w)/e_ref, with e_ref ([`ElmParams::input_scale`]) of the order of the error's range
 //! (1 ft/s, 0.01 rad, 0.01 rad, 0.1 rad/s for V, γ, α, q: [`channel_error_scale`]); b_i ~ U(−b_max,
 //! b_max). Too small an e_ref lets β̂ drift during a disturbance and destabilise the loop afterwards;
-//! [`ElmParams::leakage`] (σ-modification) and [`ElmParams::beta_bound`] (projection) are the
-//! standard remedies, beyond the paper (both off by default).
+//! [`Adaptation::leakage`] (σ-modification) and [`Adaptation::bound`] (projection) of
+//! [`ElmParams::adaptation`] are the standard remedies, beyond the paper (both off by default).
 //!
 //! # Learning rate (spec §7)
 //! Learning rates much above the critical-damping value of the loop ṡ = −s/T + D − D̂ oscillate,
@@ -48,9 +48,7 @@
 pub mod adaptive;
 mod elm;
 
-pub use adaptive::{
-    AdaptationLaw, AdaptiveLinearObserver, CheckedLaw, FeatureMap, LawField, LawViolation,
-};
+pub use adaptive::{Adaptation, AdaptiveLinearObserver, CheckedAdaptation, FeatureMap};
 pub use elm::{CheckedElmParams, ElmObserver, ElmParams, SigmoidFeatures, critical_learning_rate};
 
 use hsv_core::Channel;
@@ -95,21 +93,5 @@ pub fn nominal_prediction_horizon(channel: Channel) -> f64 {
         Channel::Gamma => 2.0,
         Channel::Alpha => 0.5,
         Channel::Q => 0.1,
-    }
-}
-
-/// Maps an adaptation-law violation to this crate's error with the observer's own field names
-/// (`names` in [`LawField`] order: learning rate, initial weight, leakage, weight bound).
-pub fn law_error(v: LawViolation, names: [&'static str; 4]) -> ElmError {
-    let field = match v.field {
-        LawField::LearningRate => names[0],
-        LawField::InitialWeight => names[1],
-        LawField::Leakage => names[2],
-        LawField::WeightBound => names[3],
-    };
-    ElmError::InvalidParam {
-        field,
-        expected: v.expected,
-        found: v.found,
     }
 }

@@ -6,14 +6,18 @@ static GLOBAL: hsv_testkit::CountingAlloc = hsv_testkit::CountingAlloc;
 use hsv_testkit::{allocations, assert_counter_works};
 
 use hsv_core::{ChannelSignals, Observer};
-use hsv_elm::{ElmObserver, ElmParams};
+use hsv_elm::{Adaptation, ElmObserver, ElmParams};
 
 #[test]
 fn elm_update_is_allocation_free() {
+    let defaults = ElmParams::default();
     let p = ElmParams {
-        leakage: 0.1,
-        beta_bound: Some(10.0),
-        ..ElmParams::default()
+        adaptation: Adaptation {
+            leakage: 0.1,
+            bound: Some(10.0),
+            ..defaults.adaptation
+        },
+        ..defaults
     };
     let mut o = ElmObserver::from_seed(&p, 1).unwrap();
     let mut sum = 0.0;

@@ -4,7 +4,7 @@
 use approx::assert_relative_eq;
 use hsv_core::{BoxedChannelObserver, Channel, ChannelSignals, Observer};
 use hsv_elm::{
-    ElmError, ElmObserver, ElmParams, channel_error_scale, critical_learning_rate,
+    Adaptation, ElmError, ElmObserver, ElmParams, channel_error_scale, critical_learning_rate,
     nominal_prediction_horizon,
 };
 use rand::SeedableRng;
@@ -88,8 +88,10 @@ fn input_scaling_makes_h_depend_on_e() {
 fn beta_evolves_by_the_discrete_law() {
     let p = ElmParams {
         hidden: 8,
-        learning_rate: 0.3,
-        beta0: 0.05,
+        adaptation: Adaptation {
+            initial_weight: 0.05,
+            ..Adaptation::new(0.3)
+        },
         ..ElmParams::default()
     };
     let mut o = ElmObserver::from_seed(&p, 11).unwrap();
@@ -138,9 +140,11 @@ fn beta_evolves_by_the_discrete_law() {
 fn leakage_decays_beta_when_s_is_zero() {
     let (eta, sigma) = (2.0, 0.5);
     let p = ElmParams {
-        learning_rate: eta,
-        leakage: sigma,
-        beta0: 1.0,
+        adaptation: Adaptation {
+            initial_weight: 1.0,
+            leakage: sigma,
+            ..Adaptation::new(eta)
+        },
         ..ElmParams::default()
     };
     let mut o = ElmObserver::from_seed(&p, 5).unwrap();
@@ -156,7 +160,9 @@ fn leakage_decays_beta_when_s_is_zero() {
         assert_relative_eq!(*b, continuous, max_relative = 4e-3);
     }
     // without leakage the weights stay put
-    let mut still = ElmObserver::from_seed(&ElmParams { leakage: 0.0, ..p }, 5).unwrap();
+    let mut q = p;
+    q.adaptation.leakage = 0.0;
+    let mut still = ElmObserver::from_seed(&q, 5).unwrap();
     still.step(dt, 0.2, 0.0);
     assert!(still.weights().iter().all(|b| (b - 1.0).abs() < 1e-15));
 }
@@ -165,8 +171,10 @@ fn leakage_decays_beta_when_s_is_zero() {
 fn projection_keeps_beta_in_the_ball() {
     let bound = 0.5;
     let p = ElmParams {
-        learning_rate: 10.0,
-        beta_bound: Some(bound),
+        adaptation: Adaptation {
+            bound: Some(bound),
+            ..Adaptation::new(10.0)
+        },
         ..ElmParams::default()
     };
     let mut o = ElmObserver::from_seed(&p, 9).unwrap();
@@ -186,26 +194,12 @@ fn projection_keeps_beta_in_the_ball() {
 #[test]
 fn invalid_params_name_the_field() {
     let ok = ElmParams::default();
-    let cases: Vec<(&str, ElmParams)> = vec![
+    let mut cases: Vec<(&str, ElmParams)> = vec![
         ("hidden", ElmParams { hidden: 0, ..ok }),
         (
             "hidden",
             ElmParams {
                 hidden: 1 << 20,
-                ..ok
-            },
-        ),
-        (
-            "learning_rate",
-            ElmParams {
-                learning_rate: -1e-3,
-                ..ok
-            },
-        ),
-        (
-            "learning_rate",
-            ElmParams {
-                learning_rate: f64::NAN,
                 ..ok
             },
         ),
@@ -244,43 +238,28 @@ fn invalid_params_name_the_field() {
                 ..ok
             },
         ),
-        (
-            "beta0",
-            ElmParams {
-                beta0: f64::NAN,
-                ..ok
-            },
-        ),
-        (
-            "leakage",
-            ElmParams {
-                leakage: -0.1,
-                ..ok
-            },
-        ),
-        (
-            "beta_bound",
-            ElmParams {
-                beta_bound: Some(0.0),
-                ..ok
-            },
-        ),
-        (
-            "beta_bound",
-            ElmParams {
-                beta_bound: Some(f64::NAN),
-                ..ok
-            },
-        ),
-        (
-            "beta0",
-            ElmParams {
-                beta0: 1.0,
-                beta_bound: Some(1.0),
-                ..ok
-            },
-        ),
     ];
+    // the adaptation law's fields (checked by `Adaptation::check`, named as its fields)
+    let law = |f: fn(&mut Adaptation)| {
+        let mut p = ok;
+        f(&mut p.adaptation);
+        p
+    };
+    cases.extend([
+        ("learning_rate", law(|a| a.learning_rate = -1e-3)),
+        ("learning_rate", law(|a| a.learning_rate = f64::NAN)),
+        ("initial_weight", law(|a| a.initial_weight = f64::NAN)),
+        ("leakage", law(|a| a.leakage = -0.1)),
+        ("bound", law(|a| a.bound = Some(0.0))),
+        ("bound", law(|a| a.bound = Some(f64::NAN))),
+        (
+            "initial_weight",
+            law(|a| {
+                a.initial_weight = 1.0;
+                a.bound = Some(1.0);
+            }),
+        ),
+    ]);
     for (field, p) in cases {
         match p.check() {
             Err(ElmError::InvalidParam { field: f, .. }) => assert_eq!(f, field, "{p:?}"),
@@ -315,9 +294,10 @@ fn per_channel_defaults_follow_the_documented_rules() {
         p.check().unwrap();
         assert_eq!(p.hidden, 20);
         assert_relative_eq!(p.input_scale, e_ref);
-        assert_relative_eq!(p.learning_rate, eta, max_relative = 1e-15);
+        assert_relative_eq!(p.adaptation.learning_rate, eta, max_relative = 1e-15);
         let t = nominal_prediction_horizon(c);
-        assert_relative_eq!(p.learning_rate, critical_learning_rate(20, t));
+        assert_relative_eq!(p.adaptation.learning_rate, critical_learning_rate(20, t));
+        assert_eq!(p.adaptation, Adaptation::new(p.adaptation.learning_rate));
     }
     assert!(critical_learning_rate(0, 1.0).is_nan());
     assert!(critical_learning_rate(20, 0.0).is_nan());
@@ -331,7 +311,7 @@ fn closed_loop(d: impl Fn(f64) -> f64, t_end: f64) -> (Vec<(f64, f64)>, f64, f64
     let t_pred = nominal_prediction_horizon(c);
     let p = ElmParams::per_channel_defaults(c);
     let mut o = ElmObserver::from_seed(&p, 2024).unwrap();
-    let k = p.learning_rate * o.hidden_output().iter().map(|h| h * h).sum::<f64>();
+    let k = p.adaptation.learning_rate * o.hidden_output().iter().map(|h| h * h).sum::<f64>();
     let dt = 1e-3;
     let (mut x, mut t) = (0.0, 0.0);
     let mut out = Vec::new();

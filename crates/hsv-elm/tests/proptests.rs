@@ -1,7 +1,7 @@
 //! Property tests of the ELM observer (64 cases by default; `PROPTEST_CASES` overrides, see `hsv-testkit`).
 
 use hsv_core::{ChannelSignals, Observer};
-use hsv_elm::{ElmObserver, ElmParams};
+use hsv_elm::{Adaptation, ElmObserver, ElmParams};
 use proptest::prelude::*;
 
 fn params() -> impl Strategy<Value = ElmParams> {
@@ -28,13 +28,16 @@ fn params() -> impl Strategy<Value = ElmParams> {
             )| {
                 ElmParams {
                     hidden,
-                    learning_rate,
                     input_scale,
                     weight_range,
                     bias_range,
-                    beta0: beta_bound.map_or(beta0, |b| beta0 * b / (hidden as f64).sqrt()),
-                    leakage,
-                    beta_bound,
+                    adaptation: Adaptation {
+                        learning_rate,
+                        initial_weight: beta_bound
+                            .map_or(beta0, |b| beta0 * b / (hidden as f64).sqrt()),
+                        leakage,
+                        bound: beta_bound,
+                    },
                 }
             },
         )
@@ -59,7 +62,7 @@ proptest! {
             prop_assert!(d.is_finite(), "step {k}: D̂ = {d}");
         }
         prop_assert!(o.weights().iter().all(|b| b.is_finite()));
-        if let Some(b) = p.beta_bound {
+        if let Some(b) = p.adaptation.bound {
             let norm = o.weights().iter().map(|w| w * w).sum::<f64>().sqrt();
             prop_assert!(norm <= b * (1.0 + 1e-12));
         }

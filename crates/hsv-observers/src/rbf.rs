@@ -21,15 +21,12 @@
 use crate::ObserverError;
 use hsv_core::{Channel, ChannelSignals, Observer};
 use hsv_elm::{
-    AdaptationLaw, AdaptiveLinearObserver, CheckedLaw, FeatureMap, channel_error_scale, law_error,
+    Adaptation, AdaptiveLinearObserver, CheckedAdaptation, FeatureMap, channel_error_scale,
     nominal_prediction_horizon,
 };
 
 /// Largest number of centres accepted (guards against absurd allocations).
 const MAX_CENTRES: usize = 1 << 16;
-
-/// Names of the RBF's adaptation-law fields, in [`hsv_elm::LawField`] order.
-const LAW_NAMES: [&str; 4] = ["learning_rate", "w0", "leakage", "w_bound"];
 
 /// Parameters of the RBF observer (unchecked; see [`RbfParams::check`]). `Default` gives the
 /// velocity channel's values ([`RbfParams::per_channel_defaults`]`(Channel::V)`).
@@ -41,14 +38,10 @@ pub struct RbfParams {
     pub e_range: f64,
     /// Gaussian width [unit of e] (default e_ref, 1 ft/s for V; > 0).
     pub width: f64,
-    /// Learning rate η [1/s²] (default 1/(4T²‖h(0)‖²) ≈ 0.0565 for V with T = 1 s; ≥ 0).
-    pub learning_rate: f64,
-    /// Initial value of every weight Ŵ_i [unit of D] (default 0).
-    pub w0: f64,
-    /// σ-modification leakage σ \[s\] (default 0; ≥ 0): Ŵ decays at η·σ [1/s] when s = 0.
-    pub leakage: f64,
-    /// Projection radius for ‖Ŵ‖ [unit of D] (default `None`; > 0).
-    pub w_bound: Option<f64>,
+    /// The adaptation of the weights Ŵ (default [`Adaptation::new`]`(η)` with the critical
+    /// learning rate η = 1/(4T²‖h(0)‖²) ≈ 0.0565 \[1/s²\] for V with T = 1 s
+    /// ([`RbfParams::critical_learning_rate`]), W0 = 0, no leakage, no projection of ‖Ŵ‖).
+    pub adaptation: Adaptation,
 }
 
 impl Default for RbfParams {
@@ -71,12 +64,9 @@ impl RbfParams {
             centres: 11,
             e_range: 2.0 * e_ref,
             width: e_ref,
-            learning_rate: 0.0,
-            w0: 0.0,
-            leakage: 0.0,
-            w_bound: None,
+            adaptation: Adaptation::new(0.0),
         };
-        p.learning_rate = p.critical_learning_rate(t_pred);
+        p.adaptation.learning_rate = p.critical_learning_rate(t_pred);
         p
     }
 
@@ -106,16 +96,6 @@ impl RbfParams {
         1.0 / (4.0 * t_pred * t_pred * h2)
     }
 
-    /// The adaptation-law part of these parameters.
-    pub fn law(&self) -> AdaptationLaw {
-        AdaptationLaw {
-            learning_rate: self.learning_rate,
-            initial_weight: self.w0,
-            leakage: self.leakage,
-            weight_bound: self.w_bound,
-        }
-    }
-
     /// Validates every field; errors name the field, the expected range and the value found.
     pub fn check(&self) -> Result<CheckedRbfParams, ObserverError> {
         if !(1..=MAX_CENTRES).contains(&self.centres) {
@@ -127,11 +107,11 @@ impl RbfParams {
         }
         crate::positive("e_range", self.e_range)?;
         crate::positive("width", self.width)?;
-        let law = self
-            .law()
-            .check(self.centres)
-            .map_err(|v| law_error(v, LAW_NAMES))?;
-        Ok(CheckedRbfParams { params: *self, law })
+        let adaptation = self.adaptation.check(self.centres)?;
+        Ok(CheckedRbfParams {
+            params: *self,
+            adaptation,
+        })
     }
 }
 
@@ -139,7 +119,7 @@ impl RbfParams {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CheckedRbfParams {
     params: RbfParams,
-    law: CheckedLaw,
+    adaptation: CheckedAdaptation,
 }
 
 impl CheckedRbfParams {
@@ -192,7 +172,7 @@ impl RbfObserver {
         };
         RbfObserver {
             params: p,
-            core: AdaptiveLinearObserver::new(features, params.law),
+            core: AdaptiveLinearObserver::new(features, params.adaptation),
         }
     }
 

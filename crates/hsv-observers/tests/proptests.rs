@@ -1,6 +1,7 @@
 //! Property tests of the baseline observers (64 cases by default; `PROPTEST_CASES` overrides, see `hsv-testkit`).
 
 use hsv_core::{Channel, ChannelSignals, Observer};
+use hsv_elm::Adaptation;
 use hsv_observers::{Eso, EsoParams, ObserverKind, ObserverParams, RbfObserver, RbfParams};
 use proptest::prelude::*;
 use rand::SeedableRng;
@@ -20,10 +21,12 @@ fn rbf_params() -> impl Strategy<Value = RbfParams> {
                 centres,
                 e_range,
                 width,
-                learning_rate,
-                w0,
-                leakage,
-                w_bound: None,
+                adaptation: Adaptation {
+                    learning_rate,
+                    initial_weight: w0,
+                    leakage,
+                    bound: None,
+                },
             },
         )
 }

@@ -2,7 +2,7 @@
 
 use approx::assert_relative_eq;
 use hsv_core::{Channel, ChannelSignals, Observer};
-use hsv_elm::{channel_error_scale, nominal_prediction_horizon};
+use hsv_elm::{Adaptation, channel_error_scale, nominal_prediction_horizon};
 use hsv_observers::{ObserverError, RbfObserver, RbfParams};
 
 #[test]
@@ -33,11 +33,14 @@ fn centres_are_evenly_spaced_and_features_gaussian() {
 #[test]
 fn weights_evolve_by_the_discrete_law() {
     let p = RbfParams {
-        learning_rate: 0.8,
-        w0: -0.1,
-        leakage: 0.25,
+        adaptation: Adaptation {
+            initial_weight: -0.1,
+            leakage: 0.25,
+            ..Adaptation::new(0.8)
+        },
         ..RbfParams::default()
     };
+    let a = p.adaptation;
     let mut o = RbfObserver::try_new(&p).unwrap();
     let (dt, e, s, n) = (2e-3, 0.35, 1.5, 400);
     let h: Vec<f64> = o
@@ -56,12 +59,12 @@ fn weights_evolve_by_the_discrete_law() {
         );
     }
     // W_k = (W_{k−1} + dt η s h)/(1 + dt η σ): fixed point W* = s h/σ, W_N = W* + (W0 − W*)q^N
-    let q = 1.0 / (1.0 + dt * p.learning_rate * p.leakage);
+    let q = 1.0 / (1.0 + dt * a.learning_rate * a.leakage);
     for (w, hi) in o.weights().iter().zip(&h) {
-        let w_star = s * hi / p.leakage;
+        let w_star = s * hi / a.leakage;
         assert_relative_eq!(
             *w,
-            w_star + (p.w0 - w_star) * q.powi(n),
+            w_star + (a.initial_weight - w_star) * q.powi(n),
             max_relative = 1e-12,
             epsilon = 1e-15
         );
@@ -97,11 +100,11 @@ fn closed_loop_estimates_a_constant_disturbance() {
     let t_pred = nominal_prediction_horizon(c);
     let mut p = RbfParams::per_channel_defaults(c);
     assert_relative_eq!(
-        4.0 * t_pred * t_pred * p.learning_rate * p.feature_norm_sq_at_zero(),
+        4.0 * t_pred * t_pred * p.adaptation.learning_rate * p.feature_norm_sq_at_zero(),
         1.0,
         max_relative = 1e-12
     );
-    p.learning_rate *= 2.0;
+    p.adaptation.learning_rate *= 2.0;
     let mut o = RbfObserver::try_new(&p).unwrap();
     let (d0, dt) = (0.5, 1e-3);
     let pole = 1.0 / (2.0 * t_pred);
@@ -143,10 +146,11 @@ fn per_channel_defaults() {
         assert_relative_eq!(p.feature_norm_sq_at_zero(), h2, max_relative = 1e-12);
         let t = nominal_prediction_horizon(c);
         assert_relative_eq!(
-            p.learning_rate,
+            p.adaptation.learning_rate,
             1.0 / (4.0 * t * t * h2),
             max_relative = 1e-12
         );
+        assert_eq!(p.adaptation, Adaptation::new(p.adaptation.learning_rate));
     }
     assert!(RbfParams::default().critical_learning_rate(0.0).is_nan());
 }
@@ -154,7 +158,7 @@ fn per_channel_defaults() {
 #[test]
 fn invalid_params_name_the_field() {
     let ok = RbfParams::default();
-    let cases: Vec<(&str, RbfParams)> = vec![
+    let mut cases: Vec<(&str, RbfParams)> = vec![
         ("centres", RbfParams { centres: 0, ..ok }),
         ("e_range", RbfParams { e_range: 0.0, ..ok }),
         (
@@ -165,44 +169,27 @@ fn invalid_params_name_the_field() {
             },
         ),
         ("width", RbfParams { width: -1.0, ..ok }),
-        (
-            "learning_rate",
-            RbfParams {
-                learning_rate: -1.0,
-                ..ok
-            },
-        ),
-        (
-            "learning_rate",
-            RbfParams {
-                learning_rate: f64::INFINITY,
-                ..ok
-            },
-        ),
-        ("w0", RbfParams { w0: f64::NAN, ..ok }),
-        (
-            "leakage",
-            RbfParams {
-                leakage: -1e-3,
-                ..ok
-            },
-        ),
-        (
-            "w_bound",
-            RbfParams {
-                w_bound: Some(-1.0),
-                ..ok
-            },
-        ),
-        (
-            "w0",
-            RbfParams {
-                w0: 1.0,
-                w_bound: Some(0.5),
-                ..ok
-            },
-        ),
     ];
+    // the adaptation law's fields (checked by `Adaptation::check`, named as its fields)
+    let law = |f: fn(&mut Adaptation)| {
+        let mut p = ok;
+        f(&mut p.adaptation);
+        p
+    };
+    cases.extend([
+        ("learning_rate", law(|a| a.learning_rate = -1.0)),
+        ("learning_rate", law(|a| a.learning_rate = f64::INFINITY)),
+        ("initial_weight", law(|a| a.initial_weight = f64::NAN)),
+        ("leakage", law(|a| a.leakage = -1e-3)),
+        ("bound", law(|a| a.bound = Some(-1.0))),
+        (
+            "initial_weight",
+            law(|a| {
+                a.initial_weight = 1.0;
+                a.bound = Some(0.5);
+            }),
+        ),
+    ]);
     for (field, p) in cases {
         match p.check() {
             Err(ObserverError::InvalidParam { field: f, .. }) => assert_eq!(f, field, "{p:?}"),

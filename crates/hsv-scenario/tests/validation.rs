@@ -81,11 +81,11 @@ fn the_default_learning_rate_follows_an_overridden_size() {
         Some(p) => {
             let want = hsv_elm::critical_learning_rate(40, t_q);
             assert!(
-                (p.learning_rate - want).abs() <= 1e-15 * want,
+                (p.adaptation.learning_rate - want).abs() <= 1e-15 * want,
                 "{} vs {want}",
-                p.learning_rate
+                p.adaptation.learning_rate
             );
-            assert!((p.learning_rate - 1.0 / (40.0 * t_q * t_q)).abs() < 1e-12);
+            assert!((p.adaptation.learning_rate - 1.0 / (40.0 * t_q * t_q)).abs() < 1e-12);
         }
         None => panic!("{:?}", s.observers),
     }
@@ -96,10 +96,12 @@ fn the_default_learning_rate_follows_an_overridden_size() {
             defaults.centres = 21;
             defaults.width = 0.5;
             let want = defaults.critical_learning_rate(t_v);
-            assert!((p.learning_rate - want).abs() <= 1e-15 * want);
+            assert!((p.adaptation.learning_rate - want).abs() <= 1e-15 * want);
             // and it differs from the 11-centre default
-            let eleven = hsv_observers::RbfParams::for_channel(Channel::V, t_v).learning_rate;
-            assert!((p.learning_rate - eleven).abs() > 1e-3 * eleven);
+            let eleven = hsv_observers::RbfParams::for_channel(Channel::V, t_v)
+                .adaptation
+                .learning_rate;
+            assert!((p.adaptation.learning_rate - eleven).abs() > 1e-3 * eleven);
         }
         None => panic!("{:?}", s.observers),
     }
@@ -111,7 +113,7 @@ fn the_default_learning_rate_follows_an_overridden_size() {
     ])
     .unwrap();
     assert!(
-        matches!(s.observers[3].params::<hsv_elm::ElmParams>(), Some(p) if (p.learning_rate - 0.5).abs() < 1e-15)
+        matches!(s.observers[3].params::<hsv_elm::ElmParams>(), Some(p) if (p.adaptation.learning_rate - 0.5).abs() < 1e-15)
     );
 }
 

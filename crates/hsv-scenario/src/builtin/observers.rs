@@ -72,15 +72,16 @@ impl ObserverKind for ElmKind {
         let mut p = ElmParams::for_channel(ctx.channel, ctx.horizon);
         p.hidden = o.hidden.unwrap_or(p.hidden);
         // the documented default η = η_crit(n, T) follows an overridden n
-        p.learning_rate = o
+        let a = &mut p.adaptation;
+        a.learning_rate = o
             .learning_rate
             .unwrap_or_else(|| hsv_elm::critical_learning_rate(p.hidden, ctx.horizon));
+        a.initial_weight = o.beta0.unwrap_or(a.initial_weight);
+        a.leakage = o.leakage.unwrap_or(a.leakage);
+        a.bound = o.beta_bound.or(a.bound);
         p.input_scale = o.input_scale.unwrap_or(p.input_scale);
         p.weight_range = o.weight_range.unwrap_or(p.weight_range);
         p.bias_range = o.bias_range.unwrap_or(p.bias_range);
-        p.beta0 = o.beta0.unwrap_or(p.beta0);
-        p.leakage = o.leakage.unwrap_or(p.leakage);
-        p.beta_bound = o.beta_bound.or(p.beta_bound);
         if let Err(e) = p.check() {
             c.push("", hsv_observers::ObserverError::from(e).to_string());
         }
@@ -125,10 +126,10 @@ impl ObserverKind for RbfKind {
         p.e_range = o.e_range.unwrap_or(p.e_range);
         p.width = o.width.unwrap_or(p.width);
         // the documented default η = η_crit(centres, T) follows overridden centres and widths
-        p.learning_rate = o
+        p.adaptation.learning_rate = o
             .learning_rate
             .unwrap_or_else(|| p.critical_learning_rate(ctx.horizon));
-        p.leakage = o.leakage.unwrap_or(p.leakage);
+        p.adaptation.leakage = o.leakage.unwrap_or(p.adaptation.leakage);
         if let Err(e) = p.check() {
             c.push("", e.to_string());
         }

@@ -67,11 +67,17 @@ const RBF: &[&str] = &[
     "observer.alpha.kind=rbf",
     "observer.q.kind=rbf",
 ];
+/// The ESO at the tuned bandwidths of `scenarios/report.toml` (at its default 5/T_γ the loop leaves
+/// the envelope within 3 s: docs/tuning.md §6).
 const ESO: &[&str] = &[
     "observer.v.kind=eso",
     "observer.gamma.kind=eso",
     "observer.alpha.kind=eso",
     "observer.q.kind=eso",
+    "observer.v.bandwidth-rad-s=82.5641",
+    "observer.gamma.bandwidth-rad-s=0.497103",
+    "observer.alpha.bandwidth-rad-s=0.300972",
+    "observer.q.bandwidth-rad-s=163.255",
 ];
 
 /// Every controller × observer combination timed per control step.

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use hsv_scenario::error::{locate_key, toml_problem};
 use hsv_scenario::file::apply_overrides;
-use hsv_scenario::{LoadError, Problem, parse_scenario};
+use hsv_scenario::{Checks, LoadError, Problem, parse_scenario};
 use serde::Deserialize;
 
 use crate::error::CampaignError;
@@ -230,49 +230,33 @@ pub struct Campaign {
     pub fingerprint: String,
 }
 
-struct Checker<'a> {
-    text: &'a str,
-    problems: Vec<Problem>,
+/// A campaign range \[lo, hi\] inside \[`lo`, `hi`\] (`unit` names the unit), checked with the
+/// scenario layer's one checker.
+fn range(c: &mut Checks, key: &str, r: &RangeFile, lo: f64, hi: f64, unit: &str) -> (f64, f64) {
+    let (a, b) = r.bounds();
+    if !(a.is_finite() && b.is_finite() && a >= lo && b <= hi) {
+        c.push(
+            key,
+            format!("expected values in {lo} to {hi} {unit}, found [{a}, {b}]"),
+        );
+    } else if a > b {
+        c.push(
+            key,
+            format!("expected [lo, hi] with lo <= hi, found [{a}, {b}]"),
+        );
+    }
+    (a, b)
 }
 
-impl Checker<'_> {
-    fn push(&mut self, key: &str, message: String) {
-        self.problems.push(Problem {
-            key: key.into(),
-            location: locate_key(self.text, key),
-            message,
-            structural: false,
-        });
-    }
-    fn range(&mut self, key: &str, r: &RangeFile, lo: f64, hi: f64, unit: &str) -> (f64, f64) {
-        let (a, b) = r.bounds();
-        if !(a.is_finite() && b.is_finite() && a >= lo && b <= hi) {
-            self.push(
-                key,
-                format!("expected values in {lo} to {hi} {unit}, found [{a}, {b}]"),
-            );
-        } else if a > b {
-            self.push(
-                key,
-                format!("expected [lo, hi] with lo <= hi, found [{a}, {b}]"),
-            );
-        }
-        (a, b)
-    }
-    fn window(&mut self, prefix: &str, t0: f64, t1: f64) {
-        if !(t0.is_finite() && t0 >= 0.0) {
-            self.push(
-                &format!("{prefix}.t-start-s"),
-                format!("expected a finite time >= 0 s, found {t0}"),
-            );
-        }
-        if t1.is_nan() || t1 <= t0 {
-            self.push(
-                &format!("{prefix}.t-end-s"),
-                format!("expected an end after the start {t0} s, found {t1}"),
-            );
-        }
-    }
+/// A campaign window \[t0, t1\] \[s\] under `prefix` (no run length to fit in: flights have theirs).
+fn window(c: &mut Checks, prefix: &str, t0: f64, t1: f64) {
+    c.window(
+        &format!("{prefix}.t-start-s"),
+        &format!("{prefix}.t-end-s"),
+        t0,
+        t1,
+        f64::INFINITY,
+    );
 }
 
 /// 64-bit FNV-1a of a byte string (the campaign fingerprint; not cryptographic).
@@ -310,14 +294,11 @@ impl Campaign {
         };
         let f: CampaignFile =
             toml::from_str(text).map_err(|e| invalid(vec![toml_problem(text, &e)]))?;
-        let mut c = Checker {
-            text,
-            problems: Vec::new(),
-        };
+        let mut c = Checks::new(Some(text), None);
         let mut parameters = Vec::new();
         let mut coefficient_window = None;
         if let Some(k) = &f.coefficients {
-            c.window("coefficients", k.t_start_s, k.t_end_s);
+            window(&mut c, "coefficients", k.t_start_s, k.t_end_s);
             coefficient_window = Some((k.t_start_s, k.t_end_s));
             for (name, delta) in [
                 ("lift", k.lift),
@@ -370,7 +351,7 @@ impl Campaign {
                     "deg",
                 ),
             ] {
-                let (lo, hi) = c.range(&format!("initial.{key}"), r, -lim, lim, unit);
+                let (lo, hi) = range(&mut c, &format!("initial.{key}"), r, -lim, lim, unit);
                 parameters.push(Parameter {
                     column: column.into(),
                     lo,
@@ -388,10 +369,31 @@ impl Campaign {
                     format!("expected one of v, gamma, q, found `{}`", d.channel),
                 );
             }
-            c.window(&format!("disturbance[{n}]"), d.t_start_s, d.t_end_s);
-            let (alo, ahi) = c.range(&key("amplitude"), &d.amplitude, -1e3, 1e3, "(channel unit)");
-            let (wlo, whi) = c.range(&key("omega-rad-s"), &d.omega_rad_s, 0.0, 1e3, "rad/s");
-            let (plo, phi) = c.range(&key("phase-rad"), &d.phase_rad, -100.0, 100.0, "rad");
+            window(&mut c, &format!("disturbance[{n}]"), d.t_start_s, d.t_end_s);
+            let (alo, ahi) = range(
+                &mut c,
+                &key("amplitude"),
+                &d.amplitude,
+                -1e3,
+                1e3,
+                "(channel unit)",
+            );
+            let (wlo, whi) = range(
+                &mut c,
+                &key("omega-rad-s"),
+                &d.omega_rad_s,
+                0.0,
+                1e3,
+                "rad/s",
+            );
+            let (plo, phi) = range(
+                &mut c,
+                &key("phase-rad"),
+                &d.phase_rad,
+                -100.0,
+                100.0,
+                "rad",
+            );
             for (field, col, lo, hi) in [
                 ("amplitude", "amplitude", alo, ahi),
                 ("omega-rad-s", "omega_rad_s", wlo, whi),
@@ -418,7 +420,7 @@ impl Campaign {
                 ("alpha-deg", "noise_alpha_deg", &nz.alpha_deg, "deg"),
                 ("q-deg-s", "noise_q_deg_s", &nz.q_deg_s, "deg/s"),
             ] {
-                let (lo, hi) = c.range(&format!("noise.{key}"), r, 0.0, 1e4, unit);
+                let (lo, hi) = range(&mut c, &format!("noise.{key}"), r, 0.0, 1e4, unit);
                 parameters.push(Parameter {
                     column: column.into(),
                     lo,
@@ -427,8 +429,8 @@ impl Campaign {
                 });
             }
         }
-        if !c.problems.is_empty() {
-            return Err(invalid(c.problems).into());
+        if !c.problems().is_empty() {
+            return Err(invalid(c.take_problems()).into());
         }
 
         // the base scenario, with the campaign's overrides

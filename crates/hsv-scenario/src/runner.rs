@@ -208,3 +208,36 @@ pub fn run_with(s: &Settings, controller: BoxedFahvController) -> Result<RunOutp
 pub fn run_to_csv(s: &Settings, path: &std::path::Path) -> Result<RunOutput, RunError> {
     fly(s, build_controller(s)?, Sink::Csv(path))
 }
+
+/// The scenario's engine parts as methods (the same functions as above), for a user who replaces
+/// just one of them.
+impl Settings {
+    /// The closed loop this scenario names (see [`simulation`]).
+    pub fn simulation(&self) -> Result<FahvSimulation<BoxedFahvController>, BuildError> {
+        simulation(self)
+    }
+    /// The FAHV truth plant (see [`plant`]).
+    pub fn fahv_plant(&self) -> FahvPlant {
+        plant(self)
+    }
+    /// The controller, with its observers (see [`build_controller`]).
+    pub fn build_controller(&self) -> Result<BoxedFahvController, BuildError> {
+        build_controller(self)
+    }
+    /// The reference generator (see [`reference()`]).
+    pub fn reference_filter(&self) -> ReferenceFilter {
+        reference(self)
+    }
+    /// The engine settings (see [`config`]).
+    pub fn engine_config(&self) -> SimConfig {
+        config(self)
+    }
+    /// The measurement noise (see [`noise`]).
+    pub fn measurement_noise(&self) -> Option<MeasurementNoise> {
+        noise(self)
+    }
+    /// The initial FAHV state (see [`initial_state`]).
+    pub fn initial_state(&self) -> FahvState {
+        initial_state(self)
+    }
+}

@@ -172,36 +172,40 @@ const QUICK_SEEDS: usize = 3;
 /// Figures show every n-th recorded row (0.1 s at the default 0.01 s record period).
 const FIGURE_DECIMATION: usize = 10;
 
+/// Reads a report manifest with the scenario layer's reader and checker: every structural problem
+/// (unknown key with a suggestion, wrong type, unknown figure kind) located at its line, and the
+/// cross-references (methods of a case, the seed spread) checked at their keys, all together.
 fn load_manifest(path: &Path) -> Result<Manifest> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let m: Manifest = toml::from_str(&text).map_err(|e| {
-        let loc = e
-            .span()
-            .map(|s| {
-                let line = text[..s.start].matches('\n').count() + 1;
-                format!(":{line}")
-            })
-            .unwrap_or_default();
-        anyhow::anyhow!("{}{loc}: {}", path.display(), e.message().trim())
-    })?;
-    for c in &m.cases {
-        for id in c.methods.iter().chain(&c.figure_methods) {
+    let invalid = |problems| hsv_scenario::LoadError::Invalid {
+        path: path.to_path_buf(),
+        problems,
+    };
+    let (m, doc): (Manifest, toml::Table) =
+        hsv_scenario::parse::deserialize_all(&text, &[]).map_err(invalid)?;
+    let mut c = hsv_scenario::Checks::new(Some(&text), Some(&doc));
+    let known = m.methods.keys().cloned().collect::<Vec<_>>().join(", ");
+    for (i, case) in m.cases.iter().enumerate() {
+        for id in &case.methods {
             if !m.methods.contains_key(id) {
-                bail!(
-                    "{}: case `{}` names method `{id}`, which is not in [methods] (known: {})",
-                    path.display(),
-                    c.id,
-                    m.methods.keys().cloned().collect::<Vec<_>>().join(", ")
+                c.push(
+                    &format!("cases[{i}].methods"),
+                    format!(
+                        "case `{}` names method `{id}`, which is not in [methods] (known: {known})",
+                        case.id
+                    ),
                 );
             }
         }
-        for id in &c.figure_methods {
-            if !c.methods.contains(id) {
-                bail!(
-                    "{}: case `{}`: figure method `{id}` is not among the case's methods",
-                    path.display(),
-                    c.id
+        for id in &case.figure_methods {
+            if !case.methods.contains(id) {
+                c.push(
+                    &format!("cases[{i}].figure-methods"),
+                    format!(
+                        "case `{}`: figure method `{id}` is not among the case's methods",
+                        case.id
+                    ),
                 );
             }
         }
@@ -212,13 +216,17 @@ fn load_manifest(path: &Path) -> Result<Manifest> {
             .iter()
             .any(|c| c.id == s.case && c.methods.contains(&s.method));
         if !ok {
-            bail!(
-                "{}: [seed-spread] names case `{}` / method `{}`, not a run of the manifest",
-                path.display(),
-                s.case,
-                s.method
+            c.push(
+                "seed-spread",
+                format!(
+                    "names case `{}` / method `{}`, not a run of the manifest",
+                    s.case, s.method
+                ),
             );
         }
+    }
+    if !c.problems().is_empty() {
+        return Err(invalid(c.take_problems()).into());
     }
     Ok(m)
 }
@@ -692,8 +700,9 @@ mod tests {
         let at = format!("{}:12:", p.display());
         assert!(e.starts_with(&at), "`{at}` first: {e}");
         assert!(e.contains("`altitute`"), "{e}");
+        assert!(e.contains("did you mean `altitude`?"), "{e}");
         for kind in ["velocity", "altitude", "surfaces", "inputs", "estimates"] {
-            assert!(e.contains(&format!("`{kind}`")), "{kind} listed: {e}");
+            assert!(e.contains(kind), "{kind} listed: {e}");
         }
     }
 

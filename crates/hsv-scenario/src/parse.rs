@@ -440,7 +440,8 @@ pub fn key_at(text: &str, offset: usize) -> Option<String> {
         } else if offset < end {
             let eq = line.find('=')?;
             let k = unquote_path(&line[..eq]);
-            if k.is_empty() {
+            // a line of an inline table or a multi-line array holds no key path of its own
+            if k.is_empty() || k.contains(['{', '[', ',', ' ']) {
                 return None;
             }
             return Some(if table.is_empty() {

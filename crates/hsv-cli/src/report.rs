@@ -17,7 +17,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::Args;
 use hsv_report::{Table, figures, markdown_table, render};
 use hsv_scenario::{Metrics, RunOutput, Settings, Termination, load_scenario};

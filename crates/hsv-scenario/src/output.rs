@@ -6,7 +6,7 @@
 
 use std::fs;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Serialize;
 
@@ -137,40 +137,6 @@ pub fn write_summary(path: &Path, summary: &Summary) -> std::io::Result<()> {
         serde_json::to_writer_pretty(&mut *w, summary).map_err(std::io::Error::other)?;
         w.write_all(b"\n")
     })
-}
-
-/// Writes both outputs into `dir` (created if needed); the summary last, so that its presence means
-/// the run's outputs are complete. Returns the two paths.
-pub fn write_outputs(
-    dir: &Path,
-    s: &Settings,
-    out: &RunOutput,
-) -> std::io::Result<(PathBuf, PathBuf)> {
-    write_outputs_with(dir, s, out, |_| Ok::<(), std::io::Error>(()))
-}
-
-/// [`write_outputs`] with more outputs (figures, say) written by `before_summary(dir)` after the
-/// trace and before the summary. A `summary.json` left in `dir` by an earlier run is removed
-/// first: it would vouch for files this run is replacing. So at every instant `dir` holds either no
-/// summary or the summary of complete outputs; an error (or a kill) leaves no summary.
-pub fn write_outputs_with<E: From<std::io::Error>>(
-    dir: &Path,
-    s: &Settings,
-    out: &RunOutput,
-    before_summary: impl FnOnce(&Path) -> Result<(), E>,
-) -> Result<(PathBuf, PathBuf), E> {
-    fs::create_dir_all(dir)?;
-    let trace = dir.join("trace.csv");
-    let summary = dir.join("summary.json");
-    match fs::remove_file(&summary) {
-        Ok(()) => {}
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-        Err(e) => return Err(e.into()),
-    }
-    write_trace(&trace, out)?;
-    before_summary(dir)?;
-    write_summary(&summary, &Summary::new(s, out))?;
-    Ok((trace, summary))
 }
 
 /// Flies a scenario with its trace streamed to `dir/trace.csv` (memory does not grow with the

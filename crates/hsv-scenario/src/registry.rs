@@ -710,13 +710,3 @@ impl Registry {
         }
     }
 }
-
-/// A problem naming a key, for kinds that check their parameters outside [`Checks`].
-pub fn problem(key: &str, message: impl Into<String>) -> Problem {
-    Problem {
-        key: key.to_string(),
-        location: None,
-        message: message.into(),
-        structural: false,
-    }
-}

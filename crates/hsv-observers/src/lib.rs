@@ -1,5 +1,6 @@
 //! The baseline disturbance observers the paper compares its ELM against (paper §5, "SMPC + RBF" and
-//! "SMPC + ESO"; spec `fahv-model.md` §5), and the per-loop observer selection.
+//! "SMPC + ESO"; spec `fahv-model.md` §5). A scenario selects each loop's observer by its kind in
+//! the registry of `hsv-scenario` (`builtin::observers`).
 //!
 //! - [`RbfObserver`]: the RBF neural-network adaptive observer of the sliding-mode literature the
 //!   paper cites (its ref. \[12\]): Gaussian features on fixed centres, the same adaptation law as the
@@ -7,19 +8,15 @@
 //! - [`Eso`]: the linear extended state observer with Gao's bandwidth parametrisation (paper
 //!   ref. \[21\]), the one model-based observer here: it reads the measured state and the nominal
 //!   model rate instead of the error and the surface.
-//! - [`ObserverParams`]: `none | elm | rbf | eso` with parameters, built into a
-//!   [`hsv_core::BoxedChannelObserver`] so a scenario selects each loop's observer by data.
 //!
 //! The per-channel defaults share the error scales and nominal prediction horizons of `hsv-elm`
 //! ([`hsv_elm::channel_error_scale`], [`hsv_elm::nominal_prediction_horizon`]).
 
 mod eso;
 mod rbf;
-mod select;
 
 pub use eso::{Eso, EsoParams};
 pub use rbf::{CheckedRbfParams, GaussianFeatures, RbfObserver, RbfParams};
-pub use select::{ObserverKind, ObserverParams};
 
 /// Errors of this crate: a parameter outside its range (the run cannot start).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,8 +1,26 @@
 //! Property tests of the baseline observers (64 cases by default; `PROPTEST_CASES` overrides, see `hsv-testkit`).
 
+use hsv_core::BoxedChannelObserver;
 use hsv_core::{Channel, ChannelSignals, Observer};
 use hsv_elm::Adaptation;
-use hsv_observers::{Eso, EsoParams, ObserverKind, ObserverParams, RbfObserver, RbfParams};
+use hsv_elm::{ElmObserver, ElmParams};
+use hsv_observers::{Eso, EsoParams, RbfObserver, RbfParams};
+
+const ELM: usize = 0;
+const RBF: usize = 1;
+
+/// Observer `kind` (ELM, RBF, ESO) at the per-channel defaults, weights drawn from `seed`.
+fn defaults(kind: usize, c: Channel, seed: u64) -> BoxedChannelObserver {
+    let rng = &mut ChaCha8Rng::seed_from_u64(seed);
+    match kind {
+        ELM => Box::new(ElmObserver::new(
+            &ElmParams::per_channel_defaults(c).check().unwrap(),
+            rng,
+        )),
+        RBF => Box::new(RbfObserver::try_new(&RbfParams::per_channel_defaults(c)).unwrap()),
+        _ => Box::new(Eso::new(&EsoParams::per_channel_defaults(c)).unwrap()),
+    }
+}
 use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -69,11 +87,10 @@ proptest! {
         }
     }
 
-    /// Every kind's per-channel defaults, built through the selection enum.
+    /// Every observer's per-channel defaults (ELM, RBF, ESO).
     #[test]
-    fn prop_selected_observers_stay_finite(sig in signals(), seed in any::<u64>(), kind in 0usize..4, channel in 0usize..5) {
-        let params = ObserverParams::per_channel_defaults(ObserverKind::ALL[kind], Channel::ALL[channel]);
-        let mut o = params.build(&mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
+    fn prop_default_observers_stay_finite(sig in signals(), seed in any::<u64>(), kind in 0usize..3, channel in 0usize..5) {
+        let mut o = defaults(kind, Channel::ALL[channel], seed);
         for k in 0..500 {
             prop_assert!(o.update(1e-3, &sig[k % sig.len()]).is_finite());
         }
@@ -86,16 +103,15 @@ proptest! {
     #[test]
     fn prop_weights_depend_only_on_the_seed(sig in signals(), seed in any::<u64>(), other in any::<u64>(), channel in 0usize..5) {
         let ch = Channel::ALL[channel];
-        for kind in [ObserverKind::Elm, ObserverKind::Rbf] {
-            let params = ObserverParams::per_channel_defaults(kind, ch);
-            let mut a = params.build(&mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
-            let mut b = params.build(&mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
-            let mut c = params.build(&mut ChaCha8Rng::seed_from_u64(other)).unwrap();
+        for kind in [ELM, RBF] {
+            let mut a = defaults(kind, ch, seed);
+            let mut b = defaults(kind, ch, seed);
+            let mut c = defaults(kind, ch, other);
             for k in 0..200 {
                 let x = &sig[k % sig.len()];
                 let (da, db, dc) = (a.update(1e-3, x), b.update(1e-3, x), c.update(1e-3, x));
-                prop_assert_eq!(da.to_bits(), db.to_bits(), "{:?} step {}", kind, k);
-                if kind == ObserverKind::Rbf {
+                prop_assert_eq!(da.to_bits(), db.to_bits(), "kind {} step {}", kind, k);
+                if kind == RBF {
                     prop_assert_eq!(da.to_bits(), dc.to_bits(), "RBF depends on the seed at step {}", k);
                 }
             }

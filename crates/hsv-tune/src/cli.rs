@@ -7,11 +7,15 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 
+use crate::cost::CostKind;
 use crate::sample::SearchMethod;
 use crate::space::{GridSpec, ParamSpec};
 use crate::study::{Evaluation, stderr_is_terminal};
 use crate::sweep::{SweepOptions, SweepRecord, sweep_with};
-use crate::tune::{TuneOptions, tune_with, write_tuned_scenario};
+use crate::tune::{
+    MAX_WIDENINGS, TuneOptions, edge_report, tune_widening, tune_with, write_round_records,
+    write_tuned_scenario,
+};
 
 /// Arguments of `hsv tune`.
 #[derive(Debug, Clone, Args)]
@@ -43,6 +47,18 @@ pub struct TuneArgs {
     /// Rows of the table of best candidates.
     #[arg(long, default_value_t = 5)]
     pub show: usize,
+    /// The cost: `smooth` (tracking, saturation and RMS input rates) or `tracking` (the cost before
+    /// issue 16, without the rate terms); docs/tuning.md.
+    #[arg(long, value_enum, default_value_t = CostKind::Smooth)]
+    pub cost: CostKind,
+    /// While a best value sits within 2 % of a box edge, widen that edge by the box's span (in its
+    /// scale) and search again with the same budget and seed, up to --max-widenings times or a value
+    /// the scenario validation rejects.
+    #[arg(long)]
+    pub widen: bool,
+    /// Most widenings with --widen.
+    #[arg(long, default_value_t = MAX_WIDENINGS, requires = "widen")]
+    pub max_widenings: usize,
 }
 
 /// Arguments of `hsv sweep`.
@@ -64,6 +80,10 @@ pub struct SweepArgs {
     /// last two segments of each key).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// The cost: `smooth` (tracking, saturation and RMS input rates) or `tracking` (without the
+    /// rate terms); docs/tuning.md.
+    #[arg(long, value_enum, default_value_t = CostKind::Smooth)]
+    pub cost: CostKind,
 }
 
 fn parse_param(s: &str) -> Result<ParamSpec, crate::TuneError> {
@@ -97,7 +117,8 @@ fn ended(e: &Evaluation) -> String {
     }
 }
 
-/// A table of evaluations: index, cost, termination, RMSE e_V, e_h, RMS s_h, saturation, values.
+/// A table of evaluations: index, cost, termination, RMSE e_V, e_h, RMS s_h, saturation, RMS input
+/// rates, values.
 pub fn evaluation_table(keys: &[String], rows: &[&Evaluation], rank: bool) -> String {
     let mut s = String::new();
     let widths: Vec<usize> = keys.iter().map(|k| short_key(k).len().max(10)).collect();
@@ -111,7 +132,7 @@ pub fn evaluation_table(keys: &[String], rows: &[&Evaluation], rank: bool) -> St
         s.push_str(&format!("{:>4} ", "rank"));
     }
     s.push_str(&format!(
-        "{:>5} {:>12} {:<ew$} {:>12} {:>11} {:>11} {:>7} {:>7}",
+        "{:>5} {:>12} {:<ew$} {:>12} {:>11} {:>11} {:>7} {:>7} {:>9} {:>9}",
         "cand",
         "cost J",
         "ended",
@@ -120,6 +141,8 @@ pub fn evaluation_table(keys: &[String], rows: &[&Evaluation], rank: bool) -> St
         "rms_sh",
         "sat_phi",
         "sat_de",
+        "rms_phi'",
+        "rms_de'",
         ew = ended_width
     ));
     for (k, w) in keys.iter().zip(&widths) {
@@ -130,15 +153,18 @@ pub fn evaluation_table(keys: &[String], rows: &[&Evaluation], rank: bool) -> St
         if rank {
             s.push_str(&format!("{:>4} ", r + 1));
         }
-        let (ev, eh, sh, sp, sd) = match &e.outcome.metrics {
+        let nan = f64::NAN;
+        let (ev, eh, sh, sp, sd, rp, rd) = match &e.outcome.metrics {
             Some(m) => (
                 m.rmse_e_v_ft_s,
                 m.rmse_e_h_ft,
                 m.rms_s_h_ft,
                 m.phi_saturated_fraction,
                 m.delta_e_saturated_fraction,
+                m.rms_phi_rate_per_s,
+                m.rms_delta_e_rate_deg_s,
             ),
-            None => (f64::NAN, f64::NAN, f64::NAN, f64::NAN, f64::NAN),
+            None => (nan, nan, nan, nan, nan, nan, nan),
         };
         let cost = if e.cost.total.abs() < 1e5 {
             format!("{:.5}", e.cost.total)
@@ -146,7 +172,7 @@ pub fn evaluation_table(keys: &[String], rows: &[&Evaluation], rank: bool) -> St
             format!("{:.5e}", e.cost.total)
         };
         s.push_str(&format!(
-            "{:>5} {:>12} {:<ew$} {:>12.4e} {:>11.4e} {:>11.4e} {:>6.2}% {:>6.2}%",
+            "{:>5} {:>12} {:<ew$} {:>12.4e} {:>11.4e} {:>11.4e} {:>6.2}% {:>6.2}% {:>9.4} {:>9.4}",
             e.index,
             cost,
             ended(e),
@@ -155,6 +181,8 @@ pub fn evaluation_table(keys: &[String], rows: &[&Evaluation], rank: bool) -> St
             sh,
             100.0 * sp,
             100.0 * sd,
+            rp,
+            rd,
             ew = ended_width
         ));
         for (x, w) in e.values.iter().zip(&widths) {
@@ -176,14 +204,24 @@ pub fn tune_cmd(args: TuneArgs) -> Result<ExitCode> {
         method: args.method,
         jobs: jobs(args.jobs),
         progress: stderr_is_terminal(),
-        ..TuneOptions::default()
+        weights: args.cost.weights(),
     };
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("results/tune").join(format!("{}.tuned.toml", stem(&args.scenario)))
     });
     let started = std::time::Instant::now();
-    let record = tune_with(&args.scenario, &args.overrides, &args.params, &options)
-        .with_context(|| format!("tuning {}", args.scenario.display()))?;
+    let record = if args.widen {
+        tune_widening(
+            &args.scenario,
+            &args.overrides,
+            &args.params,
+            &options,
+            args.max_widenings,
+        )
+    } else {
+        tune_with(&args.scenario, &args.overrides, &args.params, &options)
+    }
+    .with_context(|| format!("tuning {}", args.scenario.display()))?;
     let wall = started.elapsed().as_secs_f64();
     let keys: Vec<String> = args.params.iter().map(|p| p.key.clone()).collect();
     println!(
@@ -204,6 +242,10 @@ pub fn tune_cmd(args: TuneArgs) -> Result<ExitCode> {
     if !best.outcome.completed() {
         let csv = crate::tune::search_csv_path(&out);
         record.to_csv(&csv)?;
+        write_round_records(&out, &record)?;
+        for l in edge_report(&record) {
+            println!("{l}");
+        }
         println!(
             "no candidate completed the run (best: {}); search record: {}",
             best.outcome.reason,
@@ -218,8 +260,18 @@ pub fn tune_cmd(args: TuneArgs) -> Result<ExitCode> {
     for (k, x) in record.best_values() {
         println!("  {k} = {x}");
     }
+    for l in edge_report(&record) {
+        println!("{l}");
+    }
     println!("tuned scenario  {}", files.scenario.display());
     println!("search record   {}", files.search_csv.display());
+    for w in &record.widenings {
+        println!(
+            "round {} record  {}",
+            w.round,
+            crate::tune::round_csv_path(&files.scenario, w.round).display()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -240,7 +292,7 @@ pub fn sweep_to_csv(args: &SweepArgs) -> Result<PathBuf> {
     let options = SweepOptions {
         jobs: jobs(args.jobs),
         progress: stderr_is_terminal(),
-        ..SweepOptions::default()
+        weights: args.cost.weights(),
     };
     let record: SweepRecord = sweep_with(&args.scenario, &args.overrides, &args.params, &options)
         .with_context(|| format!("sweeping {}", args.scenario.display()))?;
@@ -269,6 +321,7 @@ pub fn sweep_to_csv(args: &SweepArgs) -> Result<PathBuf> {
             .filter(|e| e.outcome.completed())
             .count()
     );
+    println!("cost: {}", record.weights.describe());
     print!("{}", evaluation_table(&keys, &rows, false));
     record
         .to_csv(&out)

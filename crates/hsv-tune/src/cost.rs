@@ -1,9 +1,10 @@
-//! The one cost every method, controller and study of this crate is judged by.
+//! The one cost every method, controller and study of this crate is judged by, in two named forms.
 //!
 //! For a run that completes with finite metrics:
 //!
 //! ```text
 //! J = rmse_e_V / e_V,ref + rmse_e_h / e_h,ref + w_sat · (sat_φ + sat_δe)
+//!     + w_δ · RMS(δė) / δė_ref + w_φ · RMS(φ̇) / φ̇_ref
 //! ```
 //!
 //! - rmse_e_V \[ft/s\], rmse_e_h \[ft\]: RMSE of the tracking errors over every plant step
@@ -11,9 +12,19 @@
 //! - e_V,ref = 0.0048 ft/s and e_h,ref = 0.5751 ft: the paper's Table 4 SMPC figures for Case 1, used
 //!   only as normalisers so that one unit of J is "one paper-SMPC worth" of error in either loop
 //!   (they are not targets, and our vehicle data differ from the paper's);
-//! - sat_φ, sat_δe ∈ [0, 1]: fraction of control steps in which the command was clipped
+//! - sat_φ, sat_δe ∈ \[0, 1\]: fraction of control steps in which the command was clipped
 //!   (`Metrics::phi.saturated_fraction`, `delta_e_deg.saturated_fraction`), weighted w_sat = 10, so a
-//!   controller that sits on its limits 10 % of the time pays as much as one paper-SMPC of error.
+//!   controller that sits on its limits 10 % of the time pays as much as one paper-SMPC of error;
+//! - RMS(δė) \[deg/s\], RMS(φ̇) \[1/s\]: RMS rate of the applied inputs between consecutive control
+//!   steps (`Metrics::delta_e_deg.rms_rate`, `phi.rms_rate`), the input-chattering measure; a run
+//!   with fewer than two control steps has no rate and counts it as 0;
+//! - δė_ref = 0.72 deg/s and φ̇_ref = 0.097 1/s: the tuned SMPC's Case 1 figures (docs/results.md,
+//!   Table 4 analogue: 0.7204 deg/s, 0.0972 1/s), normalisers again; w_δ = w_φ = 0.1, so the tuned
+//!   SMPC's smoothness adds 0.2 to its J and the TSMC's limit cycle (5.54 deg/s, 0.221 1/s) about
+//!   1.0 (docs/tuning.md, "The cost").
+//!
+//! The two forms ([`CostKind`]): **`smooth`** (the default) is the whole J above; **`tracking`** is
+//! the cost every gain of `scenarios/` was tuned on before issue 16, the same J with w_δ = w_φ = 0.
 //!
 //! A run that does not complete (it left the envelope, or a state or command stopped being finite), a
 //! candidate the scenario validation rejects (it never starts), and a completed run with a non-finite
@@ -33,7 +44,47 @@ use serde::Serialize;
 
 use hsv_scenario::Metrics;
 
-/// The constants of the cost (module docs).
+/// The named forms of the cost (module docs), as `--cost` takes them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum CostKind {
+    /// Tracking, saturation and input smoothness (RMS rates of δe and φ): the default.
+    #[default]
+    Smooth,
+    /// Tracking and saturation only: the cost before issue 16 (w_δ = w_φ = 0).
+    Tracking,
+}
+
+impl CostKind {
+    /// The name as spelled on the command line (`smooth`, `tracking`).
+    pub fn label(self) -> &'static str {
+        match self {
+            CostKind::Smooth => "smooth",
+            CostKind::Tracking => "tracking",
+        }
+    }
+
+    /// The constants of this form.
+    pub fn weights(self) -> CostWeights {
+        match self {
+            CostKind::Smooth => CostWeights::default(),
+            CostKind::Tracking => CostWeights {
+                w_delta_e_rate: 0.0,
+                w_phi_rate: 0.0,
+                ..CostWeights::default()
+            },
+        }
+    }
+}
+
+impl std::fmt::Display for CostKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.label())
+    }
+}
+
+/// The constants of the cost (module docs). The default is the `smooth` form; [`CostKind::weights`]
+/// gives either named form.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CostWeights {
     /// Normaliser of rmse_e_V \[ft/s\] (default 0.0048, paper Table 4 SMPC).
@@ -42,6 +93,16 @@ pub struct CostWeights {
     pub e_h_ref_ft: f64,
     /// Weight of the summed saturated fractions of φ and δe \[-\] (default 10).
     pub w_sat: f64,
+    /// Weight w_δ of the normalised RMS elevator rate \[-\] (default 0.1; 0 in the `tracking` form).
+    pub w_delta_e_rate: f64,
+    /// Normaliser δė_ref of the RMS elevator rate \[deg/s\] (default 0.72, the tuned SMPC on Case 1).
+    pub delta_e_rate_ref_deg_s: f64,
+    /// Weight w_φ of the normalised RMS equivalence-ratio rate \[-\] (default 0.1; 0 in the
+    /// `tracking` form).
+    pub w_phi_rate: f64,
+    /// Normaliser φ̇_ref of the RMS equivalence-ratio rate \[1/s\] (default 0.097, the tuned SMPC on
+    /// Case 1).
+    pub phi_rate_ref_per_s: f64,
     /// Cost of any failed or rejected candidate, F (default 1e6).
     pub failure: f64,
     /// Extra failure cost for dying at t = 0, F_span, scaled by the fraction of the run not survived
@@ -55,6 +116,10 @@ impl Default for CostWeights {
             e_v_ref_ft_s: 0.0048,
             e_h_ref_ft: 0.5751,
             w_sat: 10.0,
+            w_delta_e_rate: 0.1,
+            delta_e_rate_ref_deg_s: 0.72,
+            w_phi_rate: 0.1,
+            phi_rate_ref_per_s: 0.097,
             failure: 1e6,
             failure_span: 1e6,
         }
@@ -62,12 +127,39 @@ impl Default for CostWeights {
 }
 
 impl CostWeights {
-    /// The cost definition in one line, with these constants (for headers and reports).
+    /// The form's name: `tracking` when both smoothness weights are 0, `smooth` otherwise.
+    pub fn name(&self) -> &'static str {
+        if self.w_delta_e_rate == 0.0 && self.w_phi_rate == 0.0 {
+            CostKind::Tracking.label()
+        } else {
+            CostKind::Smooth.label()
+        }
+    }
+
+    /// The cost definition in one line, with its name and these constants (for headers, reports and
+    /// the search record's `cost_definition` column: it holds no comma, so it needs no CSV quoting).
     pub fn describe(&self) -> String {
+        let smooth = if self.name() == "tracking" {
+            String::new()
+        } else {
+            format!(
+                " + {}*rms_delta_e_rate/{} deg/s + {}*rms_phi_rate/{} 1/s",
+                self.w_delta_e_rate,
+                self.delta_e_rate_ref_deg_s,
+                self.w_phi_rate,
+                self.phi_rate_ref_per_s
+            )
+        };
         format!(
-            "J = rmse_e_v/{} ft/s + rmse_e_h/{} ft + {}*(phi_saturated_fraction + delta_e_saturated_fraction); \
-             a run that fails, is rejected or has a non-finite metric: J = {:e} + {:e}*(1 - t_end/t_final)",
-            self.e_v_ref_ft_s, self.e_h_ref_ft, self.w_sat, self.failure, self.failure_span
+            "[{}] J = rmse_e_v/{} ft/s + rmse_e_h/{} ft + {}*(phi_saturated_fraction + delta_e_saturated_fraction){smooth} \
+             (a rate is 0 with fewer than two control steps); a run that fails or is rejected or has a non-finite metric: \
+             J = {:e} + {:e}*(1 - t_end/t_final)",
+            self.name(),
+            self.e_v_ref_ft_s,
+            self.e_h_ref_ft,
+            self.w_sat,
+            self.failure,
+            self.failure_span
         )
     }
 
@@ -79,13 +171,21 @@ impl CostWeights {
         let saturation = m.map_or(f64::NAN, |m| {
             self.w_sat * (m.phi_saturated_fraction + m.delta_e_saturated_fraction)
         });
-        let tracking = velocity + altitude + saturation;
-        if outcome.completed() && tracking.is_finite() {
+        let delta_e_rate = m.map_or(f64::NAN, |m| {
+            self.w_delta_e_rate * m.rms_delta_e_rate_deg_s / self.delta_e_rate_ref_deg_s
+        });
+        let phi_rate = m.map_or(f64::NAN, |m| {
+            self.w_phi_rate * m.rms_phi_rate_per_s / self.phi_rate_ref_per_s
+        });
+        let total = velocity + altitude + saturation + delta_e_rate + phi_rate;
+        if outcome.completed() && total.is_finite() {
             return Cost {
-                total: tracking,
+                total,
                 velocity,
                 altitude,
                 saturation,
+                delta_e_rate,
+                phi_rate,
                 failed: false,
             };
         }
@@ -99,6 +199,8 @@ impl CostWeights {
             velocity,
             altitude,
             saturation,
+            delta_e_rate,
+            phi_rate,
             failed: true,
         }
     }
@@ -115,6 +217,11 @@ pub struct Cost {
     pub altitude: f64,
     /// w_sat · (sat_φ + sat_δe) (idem).
     pub saturation: f64,
+    /// w_δ · RMS(δė) / δė_ref, the elevator's smoothness term (idem; 0 in the `tracking` form).
+    pub delta_e_rate: f64,
+    /// w_φ · RMS(φ̇) / φ̇_ref, the equivalence ratio's smoothness term (idem; 0 in the `tracking`
+    /// form).
+    pub phi_rate: f64,
     /// Whether `total` is the failure cost.
     pub failed: bool,
 }
@@ -136,6 +243,10 @@ pub struct MetricsSummary {
     pub phi_saturated_fraction: f64,
     /// Fraction of control steps with δe clipped \[-\].
     pub delta_e_saturated_fraction: f64,
+    /// RMS rate of the applied δe \[deg/s\] (0 with fewer than two control steps).
+    pub rms_delta_e_rate_deg_s: f64,
+    /// RMS rate of the applied φ \[1/s\] (0 with fewer than two control steps).
+    pub rms_phi_rate_per_s: f64,
 }
 
 impl From<&Metrics> for MetricsSummary {
@@ -148,6 +259,8 @@ impl From<&Metrics> for MetricsSummary {
             max_abs_e_h_ft: m.max_abs_e_h_ft,
             phi_saturated_fraction: m.phi.saturated_fraction,
             delta_e_saturated_fraction: m.delta_e_deg.saturated_fraction,
+            rms_delta_e_rate_deg_s: m.delta_e_deg.rms_rate.unwrap_or(0.0),
+            rms_phi_rate_per_s: m.phi.rms_rate.unwrap_or(0.0),
         }
     }
 }
@@ -172,5 +285,12 @@ impl Outcome {
     /// Whether the run reached t-final.
     pub fn completed(&self) -> bool {
         self.termination == "completed"
+    }
+}
+
+impl Cost {
+    /// The two smoothness terms together, w_δ·RMS(δė)/δė_ref + w_φ·RMS(φ̇)/φ̇_ref.
+    pub fn smoothness(&self) -> f64 {
+        self.delta_e_rate + self.phi_rate
     }
 }

@@ -10,11 +10,14 @@
 //!
 //! ```text
 //! J = rmse_e_V / e_V,ref + rmse_e_h / e_h,ref + w_sat · (sat_φ + sat_δe)
+//!     + w_δ · RMS(δė) / δė_ref + w_φ · RMS(φ̇) / φ̇_ref
 //! ```
 //!
 //! with e_V,ref = 0.0048 ft/s and e_h,ref = 0.5751 ft (the paper's Table 4 SMPC figures for Case 1,
-//! used only as normalisers), w_sat = 10 and sat_* the fraction of control steps with that input
-//! clipped. A run that does not complete, a candidate the scenario validation rejects and a run with
+//! used only as normalisers), w_sat = 10, sat_* the fraction of control steps with that input
+//! clipped, and the input-smoothness terms with δė_ref = 0.72 deg/s, φ̇_ref = 0.097 1/s (the tuned
+//! SMPC's Case 1 RMS input rates) and w_δ = w_φ = 0.1. That is the `smooth` form ([`CostKind`], the
+//! default); the `tracking` form, the cost before issue 16, has w_δ = w_φ = 0 (`--cost tracking`). A run that does not complete, a candidate the scenario validation rejects and a run with
 //! a non-finite metric cost J = 1e6 + 1e6·(1 − t_end/t_final): above every completed run, and lower
 //! the longer the run survived. The constants are the fields of [`CostWeights`].
 //!
@@ -24,6 +27,8 @@
 //!   axis of a sweep. Keys are dotted scenario keys as `--set` takes them (`controller.smpc.h.t-s`).
 //! - [`tune()`] / [`tune_with`] → [`TuneRecord`] (every candidate, its metrics, cost and termination,
 //!   and the best); [`write_tuned_scenario`] writes the tuned scenario file and the `.search.csv`.
+//!   [`TuneRecord::edges`] lists the best values within 2 % of a box edge; [`tune_widening`]
+//!   (`hsv tune --widen`) widens those edges and searches again until none is left or a limit stops it.
 //! - [`sweep()`] / [`sweep_with`] → [`SweepRecord`] on a one- or two-axis grid, [`SweepRecord::to_csv`].
 //! - [`TuneArgs`] / [`tune_cmd`], [`SweepArgs`] / [`sweep_cmd`]: the `hsv tune` and `hsv sweep`
 //!   subcommands.
@@ -46,12 +51,14 @@ pub mod tune;
 mod write;
 
 pub use cli::{SweepArgs, TuneArgs, sweep_cmd, sweep_to_csv, tune_cmd};
-pub use cost::{Cost, CostWeights, MetricsSummary, Outcome};
+pub use cost::{Cost, CostKind, CostWeights, MetricsSummary, Outcome};
 pub use error::TuneError;
 pub use sample::{SearchMethod, candidates, sample_unit};
 pub use space::{GridSpec, ParamSpec};
 pub use study::Evaluation;
 pub use sweep::{SweepOptions, SweepRecord, grid_points, sweep, sweep_with};
 pub use tune::{
-    TuneOptions, TuneRecord, TunedFiles, search_csv_path, tune, tune_with, write_tuned_scenario,
+    EDGE_FRACTION, Edge, MAX_WIDENINGS, Side, TuneOptions, TuneRecord, TunedFiles, Widening,
+    edge_report, edges, round_csv_path, search_csv_path, tune, tune_widening, tune_with,
+    write_round_records, write_tuned_scenario,
 };

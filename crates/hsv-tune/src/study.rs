@@ -163,6 +163,13 @@ impl Study {
         o
     }
 
+    /// Why the scenario validation rejects the point `values` (`None` when it loads). No run.
+    pub(crate) fn rejection(&self, values: &[f64]) -> Option<String> {
+        parse_scenario(&self.text, &self.path, &self.overrides(values))
+            .err()
+            .map(|e| one_line(&e.to_string()))
+    }
+
     /// Loads, runs and scores one point. Never fails: a rejected candidate is an `invalid` outcome.
     pub(crate) fn evaluate(&self, index: usize, values: &[f64]) -> Evaluation {
         let values: Vec<f64> = values

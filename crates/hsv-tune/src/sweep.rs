@@ -74,7 +74,7 @@ impl SweepRecord {
     /// The record as CSV text: one row per grid point, columns as in a search record.
     pub fn csv(&self) -> String {
         let keys: Vec<String> = self.grid.iter().map(|g| g.key.clone()).collect();
-        evaluations_csv(&keys, &self.points)
+        evaluations_csv(&keys, &self.points, &self.weights, None)
     }
 
     /// Writes [`SweepRecord::csv`] to `path` atomically.

@@ -69,6 +69,109 @@ pub struct TuneRecord {
     pub candidates: Vec<Evaluation>,
     /// Index of the best (lowest cost; the first of equals) candidate.
     pub best: usize,
+    /// With [`tune_widening`]: the earlier rounds, each widened into the next (empty otherwise).
+    pub widenings: Vec<Widening>,
+    /// With [`tune_widening`]: why the widening stopped (`None` otherwise).
+    pub widen_stop: Option<String>,
+}
+
+/// How close to a box edge a value counts as on it: 2 % of the box, in the parameter's scale (ln for
+/// a log parameter, the value otherwise).
+pub const EDGE_FRACTION: f64 = 0.02;
+
+/// Which end of a box dimension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Side {
+    /// `lo`.
+    Low,
+    /// `hi`.
+    High,
+}
+
+impl Side {
+    /// `low` or `high`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Side::Low => "low",
+            Side::High => "high",
+        }
+    }
+}
+
+/// A value within [`EDGE_FRACTION`] of an edge of its box dimension.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Edge {
+    /// The dimension's key.
+    pub key: String,
+    /// Which edge.
+    pub side: Side,
+    /// The value.
+    pub value: f64,
+    /// The edge (`lo` or `hi`).
+    pub bound: f64,
+    /// Distance to the edge as a fraction of the box, in the parameter's scale \[-\].
+    pub distance: f64,
+    /// Whether the scale is ln (a log parameter).
+    pub log: bool,
+}
+
+impl std::fmt::Display for Edge {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} = {} at the {} edge {} ({:.2} % of the box in {} scale)",
+            self.key,
+            self.value,
+            self.side.label(),
+            self.bound,
+            100.0 * self.distance,
+            if self.log { "log" } else { "linear" }
+        )
+    }
+}
+
+/// Every value of `values` within [`EDGE_FRACTION`] of an edge of its dimension of `space`.
+pub fn edges(space: &[ParamSpec], values: &[f64]) -> Vec<Edge> {
+    let mut out = Vec::new();
+    for (p, &x) in space.iter().zip(values) {
+        let u = p.to_unit(x);
+        let (side, distance, bound) = if u <= 0.5 {
+            (Side::Low, u, p.lo)
+        } else {
+            (Side::High, 1.0 - u, p.hi)
+        };
+        if distance.is_finite() && distance <= EDGE_FRACTION {
+            out.push(Edge {
+                key: p.key.clone(),
+                side,
+                value: x,
+                bound,
+                distance: distance.max(0.0),
+                log: p.log,
+            });
+        }
+    }
+    out
+}
+
+/// One round of [`tune_widening`] that was widened into the next.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Widening {
+    /// The round, from 1.
+    pub round: usize,
+    /// The round's box.
+    pub space: Vec<ParamSpec>,
+    /// Its best candidate's cost.
+    pub best_cost: f64,
+    /// Its best candidate's values.
+    pub best_values: Vec<f64>,
+    /// The best values on an edge (why it was widened).
+    pub edges: Vec<Edge>,
+    /// What changed, one line per edge (widened, or held at a physical limit and why).
+    pub changes: Vec<String>,
+    /// Every candidate of the round.
+    pub candidates: Vec<Evaluation>,
 }
 
 impl TuneRecord {
@@ -98,6 +201,11 @@ impl TuneRecord {
         r
     }
 
+    /// The best candidate's values within [`EDGE_FRACTION`] of an edge of the box.
+    pub fn edges(&self) -> Vec<Edge> {
+        edges(&self.space, &self.best().values)
+    }
+
     /// Number of candidates that ran to t-final.
     pub fn completed(&self) -> usize {
         self.candidates
@@ -107,10 +215,10 @@ impl TuneRecord {
     }
 
     /// The record as CSV text: one row per candidate (index, one column per key, the cost and its
-    /// terms, termination, metrics, reason).
+    /// terms, termination, metrics, the cost's name and definition, the candidate's values on an
+    /// edge of the box (`on_edge`, `key:low;key:high`), reason).
     pub fn csv(&self) -> String {
-        let keys: Vec<String> = self.space.iter().map(|p| p.key.clone()).collect();
-        evaluations_csv(&keys, &self.candidates)
+        record_csv(&self.space, &self.candidates, &self.weights)
     }
 
     /// Writes [`TuneRecord::csv`] to `path` atomically.
@@ -196,7 +304,196 @@ pub fn tune_with(
         weights: options.weights,
         candidates: evaluated,
         best,
+        widenings: Vec::new(),
+        widen_stop: None,
     })
+}
+
+/// The CSV of one search's candidates in `space` (see [`TuneRecord::csv`]).
+fn record_csv(space: &[ParamSpec], candidates: &[Evaluation], weights: &CostWeights) -> String {
+    let keys: Vec<String> = space.iter().map(|p| p.key.clone()).collect();
+    let on_edge = |e: &Evaluation| {
+        edges(space, &e.values)
+            .iter()
+            .map(|x| format!("{}:{}", x.key, x.side.label()))
+            .collect::<Vec<_>>()
+            .join(";")
+    };
+    evaluations_csv(&keys, candidates, weights, Some(&on_edge))
+}
+
+/// The default maximum number of widenings of [`tune_widening`] (`hsv tune --widen`).
+pub const MAX_WIDENINGS: usize = 4;
+
+/// [`tune_with`], then, while the best candidate completed and has values within [`EDGE_FRACTION`]
+/// of an edge, widens those edges and searches again with the same budget, method and seed, at most
+/// `max_widenings` times. Returns the last round's record, with the earlier rounds in
+/// [`TuneRecord::widenings`] and the reason it stopped in [`TuneRecord::widen_stop`].
+///
+/// An edge is moved by the box's span in the parameter's scale: `lo/(hi/lo)` or `hi·(hi/lo)` for a
+/// log parameter, `lo − (hi − lo)` or `hi + (hi − lo)` otherwise. A **physical limit** is where the
+/// scenario validation rejects the value (the best candidate with only that key moved): the new edge
+/// is then the furthest valid value toward the proposed one (bisection), and an edge that cannot move
+/// by more than [`EDGE_FRACTION`] of the box is held. The widening stops when no best value sits on an
+/// edge, when every edge value is held at a physical limit, when no candidate completed, or after
+/// `max_widenings` widenings.
+pub fn tune_widening(
+    scenario: &Path,
+    base_overrides: &[String],
+    space: &[ParamSpec],
+    options: &TuneOptions,
+    max_widenings: usize,
+) -> Result<TuneRecord> {
+    let mut space = space.to_vec();
+    let mut history: Vec<Widening> = Vec::new();
+    loop {
+        let mut record = tune_with(scenario, base_overrides, &space, options)?;
+        let found = record.edges();
+        let listed = || {
+            found
+                .iter()
+                .map(|e| format!("{} ({})", e.key, e.side.label()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let mut stop = if !record.best().outcome.completed() {
+            Some("no candidate completed the run: no best value to widen toward".to_string())
+        } else if found.is_empty() {
+            Some(format!(
+                "no best value within {} % of a box edge after {} widening(s)",
+                100.0 * EDGE_FRACTION,
+                history.len()
+            ))
+        } else if history.len() >= max_widenings {
+            Some(format!(
+                "the maximum of {max_widenings} widening(s) was reached; still on an edge: {}",
+                listed()
+            ))
+        } else {
+            None
+        };
+        let mut next = Vec::new();
+        let mut changes = Vec::new();
+        if stop.is_none() {
+            let keys = space.iter().map(|p| p.key.clone()).collect();
+            let study = Study::new(scenario, base_overrides, keys, &[], options.weights)?;
+            let (widened, lines, moved) = widen(&study, &space, &record.best().values, &found);
+            if moved == 0 {
+                stop = Some(format!(
+                    "physical limit: every edge value is held by the scenario validation: {}",
+                    lines.join("; ")
+                ));
+            }
+            next = widened;
+            changes = lines;
+        }
+        if let Some(reason) = stop {
+            record.widenings = history;
+            record.widen_stop = Some(reason);
+            return Ok(record);
+        }
+        history.push(Widening {
+            round: history.len() + 1,
+            space: space.clone(),
+            best_cost: record.best().cost.total,
+            best_values: record.best().values.clone(),
+            edges: found,
+            changes,
+            candidates: record.candidates,
+        });
+        space = next;
+    }
+}
+
+/// The box with the edges of `found` moved (see [`tune_widening`]), one line per edge, and how many
+/// edges moved.
+fn widen(
+    study: &Study,
+    space: &[ParamSpec],
+    best: &[f64],
+    found: &[Edge],
+) -> (Vec<ParamSpec>, Vec<String>, usize) {
+    let mut out = space.to_vec();
+    let mut lines = Vec::new();
+    let mut moved = 0;
+    for e in found {
+        let Some(i) = space.iter().position(|p| p.key == e.key) else {
+            continue;
+        };
+        let p = &space[i];
+        // work in the parameter's scale: s = ln x for a log parameter
+        let (to, from): (Scale, Scale) = if p.log {
+            (f64::ln, f64::exp)
+        } else {
+            (|x| x, |x| x)
+        };
+        let span = to(p.hi) - to(p.lo);
+        let (edge, target) = match e.side {
+            Side::Low => (to(p.lo), to(p.lo) - span),
+            Side::High => (to(p.hi), to(p.hi) + span),
+        };
+        let rejection = |s: f64| {
+            let mut values = best.to_vec();
+            values[i] = from(s);
+            study.rejection(&values)
+        };
+        let (reached, why) = match rejection(target) {
+            None => (target, None),
+            Some(why) => {
+                // the furthest valid value between the edge and the target
+                let (mut good, mut bad) = (edge, target);
+                for _ in 0..48 {
+                    let mid = 0.5 * (good + bad);
+                    if rejection(mid).is_none() {
+                        good = mid;
+                    } else {
+                        bad = mid;
+                    }
+                }
+                (good, Some(why))
+            }
+        };
+        let side = e.side.label();
+        if (reached - edge).abs() <= EDGE_FRACTION * span {
+            lines.push(format!(
+                "{}: {side} edge {} held (physical limit: {})",
+                p.key,
+                p_bound(p, e.side),
+                why.as_deref().unwrap_or("no valid value beyond it")
+            ));
+            continue;
+        }
+        let value = from(reached);
+        match e.side {
+            Side::Low => out[i].lo = value,
+            Side::High => out[i].hi = value,
+        }
+        moved += 1;
+        lines.push(match why {
+            None => format!(
+                "{}: {side} edge {} -> {value} (by the box span, {} scale)",
+                p.key,
+                p_bound(p, e.side),
+                if p.log { "log" } else { "linear" }
+            ),
+            Some(why) => format!(
+                "{}: {side} edge {} -> {value} (limited by the scenario validation: {why})",
+                p.key,
+                p_bound(p, e.side)
+            ),
+        });
+    }
+    (out, lines, moved)
+}
+
+/// A map into or out of a parameter's scale.
+type Scale = fn(f64) -> f64;
+
+fn p_bound(p: &ParamSpec, side: Side) -> f64 {
+    match side {
+        Side::Low => p.lo,
+        Side::High => p.hi,
+    }
 }
 
 /// The files [`write_tuned_scenario`] wrote.
@@ -223,8 +520,12 @@ pub fn search_csv_path(out: &Path) -> PathBuf {
 ///   does not write over the original's results.
 /// - The `--set` overrides the search ran with are applied (before the tuned values), so the file
 ///   is the configuration that was evaluated; the header lists them too.
-/// - A header comment records the method, budget, seed, overrides, search box, cost definition and
-///   the best candidate's cost and metrics; the original's leading comments follow it.
+/// - A header comment records the method, budget, seed, overrides, search box, the cost's name and
+///   definition with its weights, the best candidate's cost terms and metrics, its values on a box
+///   edge ([`edge_report`]) and, after [`tune_widening`], every widening and why it stopped; the
+///   original's leading comments follow it.
+/// - After [`tune_widening`] the earlier rounds' records are written beside it too
+///   ([`round_csv_path`]).
 ///
 /// Both files are written atomically; the tuned scenario is validated before it is put in place.
 pub fn write_tuned_scenario(
@@ -279,11 +580,98 @@ pub fn write_tuned_scenario(
     hsv_scenario::parse_scenario(&contents, out, &[])?;
     let search_csv = search_csv_path(out);
     record.to_csv(&search_csv)?;
+    write_round_records(out, record)?;
     write_atomic(out, contents.as_bytes())?;
     Ok(TunedFiles {
         scenario: out.to_path_buf(),
         search_csv,
     })
+}
+
+/// The lines that report the best candidate's edges and, after [`tune_widening`], each widening and
+/// why it stopped (printed by `hsv tune` and written in the tuned scenario's header).
+pub fn edge_report(record: &TuneRecord) -> Vec<String> {
+    let mut out = Vec::new();
+    let found = record.edges();
+    if found.is_empty() {
+        out.push(format!(
+            "Edges: no best value within {} % of a box edge (in its scale).",
+            100.0 * EDGE_FRACTION
+        ));
+    } else {
+        out.push(format!(
+            "Edges: {} best value(s) within {} % of a box edge (in its scale):",
+            found.len(),
+            100.0 * EDGE_FRACTION
+        ));
+        for e in &found {
+            out.push(format!("  {e}"));
+        }
+    }
+    if let Some(stop) = &record.widen_stop {
+        out.push(format!(
+            "Widening (--widen): {} widening(s), {} round(s) of {} candidates, seed {} each:",
+            record.widenings.len(),
+            record.widenings.len() + 1,
+            record.budget,
+            record.seed
+        ));
+        for w in &record.widenings {
+            let edges: Vec<String> = w
+                .edges
+                .iter()
+                .map(|e| format!("{} ({})", e.key, e.side.label()))
+                .collect();
+            out.push(format!(
+                "  round {}: best J = {:.6} on the edge of {}; box {}",
+                w.round,
+                w.best_cost,
+                edges.join(", "),
+                w.space
+                    .iter()
+                    .map(|p| p.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            ));
+            for c in &w.changes {
+                out.push(format!("    {c}"));
+            }
+        }
+        out.push(format!(
+            "  round {} (this result): best J = {:.6}; box {}",
+            record.widenings.len() + 1,
+            record.best().cost.total,
+            record
+                .space
+                .iter()
+                .map(|p| p.to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+        ));
+        out.push(format!("  stopped: {stop}"));
+    }
+    out
+}
+
+/// The search-record path of an earlier widening round beside a tuned scenario:
+/// `out` with extension `round<K>.search.csv`.
+pub fn round_csv_path(out: &Path, round: usize) -> PathBuf {
+    out.with_extension(format!("round{round}.search.csv"))
+}
+
+/// Writes the search record of every earlier widening round of `record` ([`round_csv_path`]);
+/// returns their paths.
+pub fn write_round_records(out: &Path, record: &TuneRecord) -> Result<Vec<PathBuf>> {
+    let mut paths = Vec::new();
+    for w in &record.widenings {
+        let path = round_csv_path(out, w.round);
+        write_atomic(
+            &path,
+            record_csv(&w.space, &w.candidates, &record.weights).as_bytes(),
+        )?;
+        paths.push(path);
+    }
+    Ok(paths)
 }
 
 fn set(doc: &mut toml::Table, key: &str, value: toml::Value) -> std::result::Result<(), String> {
@@ -353,12 +741,14 @@ fn header(original: &Path, out: &Path, best: &[(String, f64)], record: &TuneReco
     }
     line(format!("Cost: {}", record.weights.describe()));
     line(format!(
-        "Best: candidate {} with J = {:.6} (velocity {:.6}, altitude {:.6}, saturation {:.6}), {}: {}",
+        "Best: candidate {} with J = {:.6} (velocity {:.6}, altitude {:.6}, saturation {:.6}, delta_e rate {:.6}, phi rate {:.6}), {}: {}",
         b.index,
         b.cost.total,
         b.cost.velocity,
         b.cost.altitude,
         b.cost.saturation,
+        b.cost.delta_e_rate,
+        b.cost.phi_rate,
         b.outcome.termination,
         b.outcome.reason
     ));
@@ -372,6 +762,13 @@ fn header(original: &Path, out: &Path, best: &[(String, f64)], record: &TuneReco
             100.0 * m.phi_saturated_fraction,
             100.0 * m.delta_e_saturated_fraction
         ));
+        line(format!(
+            "  RMS delta_e rate = {:.6} deg/s, RMS phi rate = {:.6} 1/s.",
+            m.rms_delta_e_rate_deg_s, m.rms_phi_rate_per_s
+        ));
+    }
+    for l in edge_report(record) {
+        line(l);
     }
     line("Tuned values:".into());
     for (k, x) in best {
@@ -385,5 +782,17 @@ fn header(original: &Path, out: &Path, best: &[(String, f64)], record: &TuneReco
     line(format!(
         "Every candidate (one row each): {csv_name}, beside this file."
     ));
+    if !record.widenings.is_empty() {
+        let first = round_csv_path(out, 1);
+        let name = first.file_name().map_or_else(
+            || first.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        line(format!(
+            "Earlier widening rounds: {} (K = 1..{}), beside this file.",
+            name.replace("round1.", "roundK."),
+            record.widenings.len()
+        ));
+    }
     h
 }

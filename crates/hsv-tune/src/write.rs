@@ -4,7 +4,7 @@ use std::fs;
 use std::io::Write;
 use std::path::{Component, Path, PathBuf};
 
-use crate::cost::MetricsSummary;
+use crate::cost::{CostWeights, MetricsSummary};
 use crate::error::{Result, TuneError};
 use crate::study::Evaluation;
 
@@ -74,12 +74,15 @@ pub(crate) fn csv_field(s: &str) -> String {
     }
 }
 
-/// The columns after the keys, for every record of evaluations.
-pub(crate) const EVALUATION_COLUMNS: [&str; 15] = [
+/// The columns after the keys, for every record of evaluations (a search record adds `on_edge`
+/// before `reason`).
+pub(crate) const EVALUATION_COLUMNS: [&str; 21] = [
     "cost",
     "cost_velocity",
     "cost_altitude",
     "cost_saturation",
+    "cost_delta_e_rate",
+    "cost_phi_rate",
     "failed",
     "termination",
     "t_end_s",
@@ -90,20 +93,35 @@ pub(crate) const EVALUATION_COLUMNS: [&str; 15] = [
     "max_abs_e_h_ft",
     "phi_saturated_fraction",
     "delta_e_saturated_fraction",
+    "rms_delta_e_rate_deg_s",
+    "rms_phi_rate_per_s",
+    "cost_name",
+    "cost_definition",
     "reason",
 ];
 
-/// The CSV text of evaluations: `index`, the keys, then [`EVALUATION_COLUMNS`].
-pub(crate) fn evaluations_csv(keys: &[String], rows: &[Evaluation]) -> String {
+/// The CSV text of evaluations: `index`, the keys, then [`EVALUATION_COLUMNS`]; with `on_edge`, a
+/// column of that name (one text per row) before `reason`.
+pub(crate) fn evaluations_csv(
+    keys: &[String],
+    rows: &[Evaluation],
+    weights: &CostWeights,
+    on_edge: Option<&dyn Fn(&Evaluation) -> String>,
+) -> String {
     let mut s = String::from("index");
     for k in keys {
         s.push(',');
         s.push_str(&csv_field(k));
     }
     for c in EVALUATION_COLUMNS {
+        if c == "reason" && on_edge.is_some() {
+            s.push_str(",on_edge");
+        }
         s.push(',');
         s.push_str(c);
     }
+    let name = weights.name();
+    let definition = csv_field(&weights.describe());
     s.push('\n');
     for e in rows {
         let m = e.outcome.metrics.unwrap_or(MetricsSummary {
@@ -114,6 +132,8 @@ pub(crate) fn evaluations_csv(keys: &[String], rows: &[Evaluation]) -> String {
             max_abs_e_h_ft: f64::NAN,
             phi_saturated_fraction: f64::NAN,
             delta_e_saturated_fraction: f64::NAN,
+            rms_delta_e_rate_deg_s: f64::NAN,
+            rms_phi_rate_per_s: f64::NAN,
         });
         let mut fields: Vec<String> = vec![e.index.to_string()];
         fields.extend(e.values.iter().map(|v| format!("{v:?}")));
@@ -123,6 +143,8 @@ pub(crate) fn evaluations_csv(keys: &[String], rows: &[Evaluation]) -> String {
                 e.cost.velocity,
                 e.cost.altitude,
                 e.cost.saturation,
+                e.cost.delta_e_rate,
+                e.cost.phi_rate,
             ]
             .iter()
             .map(|v| format!("{v:?}")),
@@ -139,10 +161,17 @@ pub(crate) fn evaluations_csv(keys: &[String], rows: &[Evaluation]) -> String {
                 m.max_abs_e_h_ft,
                 m.phi_saturated_fraction,
                 m.delta_e_saturated_fraction,
+                m.rms_delta_e_rate_deg_s,
+                m.rms_phi_rate_per_s,
             ]
             .iter()
             .map(|v| format!("{v:?}")),
         );
+        fields.push(name.to_string());
+        fields.push(definition.clone());
+        if let Some(f) = on_edge {
+            fields.push(csv_field(&f(e)));
+        }
         fields.push(csv_field(&e.outcome.reason));
         s.push_str(&fields.join(","));
         s.push('\n');

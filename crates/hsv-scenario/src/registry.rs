@@ -485,8 +485,9 @@ fn shape<F: DeserializeOwned>() -> ShapeReader {
     })
 }
 
-struct ControllerEntry {
-    read: ControllerReader,
+/// A registered kind: how to read its table, how to check only its shape, whether it is required.
+struct Entry<R> {
+    read: R,
     shape: ShapeReader,
     table_required: bool,
 }
@@ -513,14 +514,48 @@ impl<E> Kinds<E> {
     fn keys(&self) -> impl Iterator<Item = &String> {
         self.0.iter().map(|(n, _)| n)
     }
+    fn names(&self) -> Vec<&str> {
+        self.keys().map(String::as_str).collect()
+    }
+}
+
+impl<R> Kinds<Entry<R>> {
+    /// The structural problems of kind `kind`'s table (none for an unknown kind).
+    fn shape(
+        &self,
+        kind: &str,
+        table: toml::Table,
+        prefix: &str,
+        source: &Source<'_>,
+    ) -> Vec<Problem> {
+        self.get(kind)
+            .map(|e| (e.shape)(table, prefix, source))
+            .unwrap_or_default()
+    }
+    /// `read` with kind `kind`'s reader; an unknown kind is a problem at `kind_key` listing the kinds.
+    fn read<S>(
+        &self,
+        kind: &str,
+        kind_key: &str,
+        checks: &mut Checks,
+        read: impl FnOnce(&R, &mut Checks) -> Option<S>,
+    ) -> Option<S> {
+        match self.get(kind) {
+            Some(e) => read(&e.read, checks),
+            None => {
+                checks.one_of(kind_key, kind, &self.names());
+                None
+            }
+        }
+    }
 }
 
 /// The component kinds a scenario may name.
 #[derive(Default)]
 pub struct Registry {
-    controllers: Kinds<ControllerEntry>,
-    observers: Kinds<(ObserverReader, ShapeReader)>,
-    plants: Kinds<(PlantReader, ShapeReader)>,
+    controllers: Kinds<Entry<ControllerReader>>,
+    observers: Kinds<Entry<ObserverReader>>,
+    plants: Kinds<Entry<PlantReader>>,
 }
 
 impl fmt::Debug for Registry {
@@ -548,14 +583,12 @@ impl Registry {
                     valid::<K, _, dyn ValidController>(&kind, params, None, |v| Arc::new(v))
                 })
         });
-        self.controllers.insert(
-            name.to_string(),
-            ControllerEntry {
-                read,
-                shape: shape::<K::File>(),
-                table_required: K::TABLE_REQUIRED,
-            },
-        );
+        let entry = Entry {
+            read,
+            shape: shape::<K::File>(),
+            table_required: K::TABLE_REQUIRED,
+        };
+        self.controllers.insert(name.to_string(), entry);
         self
     }
 
@@ -568,8 +601,12 @@ impl Registry {
                     valid::<K, _, dyn ValidObserver>(&kind, params, Some(*ctx), |v| Arc::new(v))
                 })
         });
-        self.observers
-            .insert(name.to_string(), (read, shape::<K::File>()));
+        let entry = Entry {
+            read,
+            shape: shape::<K::File>(),
+            table_required: false,
+        };
+        self.observers.insert(name.to_string(), entry);
         self
     }
 
@@ -583,22 +620,26 @@ impl Registry {
             read::<K::File, K::Params>(table, prefix, source, checks, |f, c| K::validate(f, ctx, c))
                 .map(|params| valid::<K, _, dyn ValidPlant>(&kind, params, None, |v| Arc::new(v)))
         });
-        self.plants
-            .insert(name.to_string(), (read, shape::<K::File>()));
+        let entry = Entry {
+            read,
+            shape: shape::<K::File>(),
+            table_required: false,
+        };
+        self.plants.insert(name.to_string(), entry);
         self
     }
 
     /// The registered controller kinds.
     pub fn controller_kinds(&self) -> Vec<&str> {
-        self.controllers.keys().map(String::as_str).collect()
+        self.controllers.names()
     }
     /// The registered observer kinds.
     pub fn observer_kinds(&self) -> Vec<&str> {
-        self.observers.keys().map(String::as_str).collect()
+        self.observers.names()
     }
     /// The registered plant kinds.
     pub fn plant_kinds(&self) -> Vec<&str> {
-        self.plants.keys().map(String::as_str).collect()
+        self.plants.names()
     }
 
     /// The structural problems of a controller kind's table (none for an unknown kind).
@@ -609,10 +650,7 @@ impl Registry {
         prefix: &str,
         source: &Source<'_>,
     ) -> Vec<Problem> {
-        self.controllers
-            .get(kind)
-            .map(|e| (e.shape)(table, prefix, source))
-            .unwrap_or_default()
+        self.controllers.shape(kind, table, prefix, source)
     }
     /// The structural problems of an observer kind's table.
     pub(crate) fn observer_shape(
@@ -622,10 +660,7 @@ impl Registry {
         prefix: &str,
         source: &Source<'_>,
     ) -> Vec<Problem> {
-        self.observers
-            .get(kind)
-            .map(|e| (e.1)(table, prefix, source))
-            .unwrap_or_default()
+        self.observers.shape(kind, table, prefix, source)
     }
     /// The structural problems of a plant kind's table.
     pub(crate) fn plant_shape(
@@ -635,10 +670,7 @@ impl Registry {
         prefix: &str,
         source: &Source<'_>,
     ) -> Vec<Problem> {
-        self.plants
-            .get(kind)
-            .map(|e| (e.1)(table, prefix, source))
-            .unwrap_or_default()
+        self.plants.shape(kind, table, prefix, source)
     }
 
     /// Whether controller kind `kind` needs its table.
@@ -659,13 +691,9 @@ impl Registry {
         ctx: &ScenarioContext<'_>,
         checks: &mut Checks,
     ) -> Option<ControllerSpec> {
-        match self.controllers.get(kind) {
-            Some(e) => (e.read)(table, prefix, source, ctx, checks),
-            None => {
-                checks.one_of(kind_key, kind, &self.controller_kinds());
-                None
-            }
-        }
+        self.controllers.read(kind, kind_key, checks, |read, c| {
+            read(table, prefix, source, ctx, c)
+        })
     }
 
     /// Reads an observer table (without its `kind`).
@@ -680,13 +708,9 @@ impl Registry {
         ctx: &ObserverContext,
         checks: &mut Checks,
     ) -> Option<ObserverSpec> {
-        match self.observers.get(kind) {
-            Some((read, _)) => read(table, prefix, source, ctx, checks),
-            None => {
-                checks.one_of(kind_key, kind, &self.observer_kinds());
-                None
-            }
-        }
+        self.observers.read(kind, kind_key, checks, |read, c| {
+            read(table, prefix, source, ctx, c)
+        })
     }
 
     /// Reads the plant table (without its `kind`).
@@ -701,12 +725,8 @@ impl Registry {
         ctx: &ScenarioContext<'_>,
         checks: &mut Checks,
     ) -> Option<PlantSpec> {
-        match self.plants.get(kind) {
-            Some((read, _)) => read(table, prefix, source, ctx, checks),
-            None => {
-                checks.one_of(kind_key, kind, &self.plant_kinds());
-                None
-            }
-        }
+        self.plants.read(kind, kind_key, checks, |read, c| {
+            read(table, prefix, source, ctx, c)
+        })
     }
 }

@@ -11,8 +11,7 @@ use std::time::Duration;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use hsv_bench::{CONTROLLERS, Fixture, WHOLE_RUNS};
 use hsv_core::{Integrator, Plant, Rk4};
-use hsv_scenario::runner;
-use hsv_sim::{NoRecorder, SimConfig, Simulation};
+use hsv_sim::NoRecorder;
 
 /// Warm-up flight before recording [s]: mid-way through the reference transition.
 const WARM_UP_S: f64 = 100.0;
@@ -100,27 +99,13 @@ fn engine_step(c: &mut Criterion) {
                 continue;
             }
         };
-        let controller = match hsv_scenario::build_controller(&settings) {
-            Ok(c) => c,
+        let mut sim = match hsv_bench::endless(&settings, settings.record_every) {
+            Ok(sim) => sim,
             Err(e) => {
                 eprintln!("note: skipping `{}`: {e}", combo.label);
                 continue;
             }
         };
-        // no end: criterion takes more steps than a 600 s run has
-        let s = &settings;
-        let config = SimConfig {
-            steps: usize::MAX / 2,
-            ..runner::config(s)
-        };
-        let mut sim = Simulation::new(
-            runner::plant(s),
-            controller,
-            runner::reference(s),
-            runner::initial_state(s),
-            s.trim.input(),
-            config,
-        );
         g.bench_function(combo.label, |b| {
             b.iter(|| {
                 let ended = sim.step(&mut NoRecorder).is_some();

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 
 use hsv_core::{BoxedFahvController, Command, Measurement, Reference};
 use hsv_dynamics::{FahvPlant, FahvState, rigid};
-use hsv_scenario::runner::{self, initial_state};
+use hsv_scenario::runner::{self, FahvSimulation, initial_state};
 use hsv_scenario::{Settings, build_controller, load_scenario, workspace_root};
 use hsv_sim::{Recorder, Sample, SimConfig, Simulation};
 
@@ -164,6 +164,29 @@ impl Combination {
     }
 }
 
+/// The scenario's closed loop (its controller, FAHV plant, reference and engine settings; no
+/// measurement noise) without an end — criterion and the fixture take more steps than a run has —
+/// recording every `record_every` plant steps.
+pub fn endless(
+    s: &Settings,
+    record_every: usize,
+) -> Result<FahvSimulation<BoxedFahvController>, String> {
+    let controller = build_controller(s).map_err(|e| e.to_string())?;
+    let config = SimConfig {
+        record_every,
+        steps: usize::MAX / 2,
+        ..runner::config(s)
+    };
+    Ok(Simulation::new(
+        runner::plant(s),
+        controller,
+        runner::reference(s),
+        initial_state(s),
+        s.trim.input(),
+        config,
+    ))
+}
+
 /// Keeps (reference, measurement, state) of each control step after the warm-up.
 struct Keep {
     warm_t: f64,
@@ -210,21 +233,8 @@ impl Fixture {
     /// \[s\], then records `recorded` control steps more.
     pub fn new(settings: Settings, warm_up_s: f64, recorded: usize) -> Result<Self, String> {
         let s = &settings;
-        let controller = build_controller(s).map_err(|e| e.to_string())?;
-        // one sample per control step, no end
-        let config = SimConfig {
-            record_every: s.control_every,
-            steps: usize::MAX / 2,
-            ..runner::config(s)
-        };
-        let mut sim = Simulation::new(
-            runner::plant(s),
-            controller,
-            runner::reference(s),
-            initial_state(s),
-            s.trim.input(),
-            config,
-        );
+        // one sample per control step
+        let mut sim = endless(s, s.control_every)?;
         let mut keep = Keep {
             warm_t: (warm_up_s / s.dt).round() * s.dt,
             recorded,

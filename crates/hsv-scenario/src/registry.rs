@@ -452,7 +452,7 @@ fn read<F: DeserializeOwned, P>(
     }
 }
 
-type ControllerReader = Box<
+pub(crate) type ControllerReader = Box<
     dyn Fn(
             toml::Table,
             &str,
@@ -463,18 +463,19 @@ type ControllerReader = Box<
         + Send
         + Sync,
 >;
-type ObserverReader = Box<
+pub(crate) type ObserverReader = Box<
     dyn Fn(toml::Table, &str, &Source<'_>, &ObserverContext, &mut Checks) -> Option<ObserverSpec>
         + Send
         + Sync,
 >;
-type PlantReader = Box<
+pub(crate) type PlantReader = Box<
     dyn Fn(toml::Table, &str, &Source<'_>, &ScenarioContext<'_>, &mut Checks) -> Option<PlantSpec>
         + Send
         + Sync,
 >;
 
-type ShapeReader = Box<dyn Fn(toml::Table, &str, &Source<'_>) -> Vec<Problem> + Send + Sync>;
+pub(crate) type ShapeReader =
+    Box<dyn Fn(toml::Table, &str, &Source<'_>) -> Vec<Problem> + Send + Sync>;
 
 /// The structural problems of a table read as `F`.
 fn shape<F: DeserializeOwned>() -> ShapeReader {
@@ -486,14 +487,15 @@ fn shape<F: DeserializeOwned>() -> ShapeReader {
 }
 
 /// A registered kind: how to read its table, how to check only its shape, whether it is required.
-struct Entry<R> {
+pub(crate) struct Entry<R> {
     read: R,
     shape: ShapeReader,
-    table_required: bool,
+    /// Whether the kind's table must be given.
+    pub(crate) table_required: bool,
 }
 
 /// Named entries in registration order (messages list the kinds in that order).
-struct Kinds<E>(Vec<(String, E)>);
+pub(crate) struct Kinds<E>(Vec<(String, E)>);
 
 impl<E> Default for Kinds<E> {
     fn default() -> Self {
@@ -508,7 +510,7 @@ impl<E> Kinds<E> {
             None => self.0.push((name, e)),
         }
     }
-    fn get(&self, name: &str) -> Option<&E> {
+    pub(crate) fn get(&self, name: &str) -> Option<&E> {
         self.0.iter().find(|(n, _)| n == name).map(|(_, e)| e)
     }
     fn keys(&self) -> impl Iterator<Item = &String> {
@@ -521,7 +523,7 @@ impl<E> Kinds<E> {
 
 impl<R> Kinds<Entry<R>> {
     /// The structural problems of kind `kind`'s table (none for an unknown kind).
-    fn shape(
+    pub(crate) fn shape(
         &self,
         kind: &str,
         table: toml::Table,
@@ -532,30 +534,33 @@ impl<R> Kinds<Entry<R>> {
             .map(|e| (e.shape)(table, prefix, source))
             .unwrap_or_default()
     }
-    /// `read` with kind `kind`'s reader; an unknown kind is a problem at `kind_key` listing the kinds.
-    fn read<S>(
+    /// `read` with kind `kind`'s reader; an unknown kind is a problem at `kind_key` listing the
+    /// kinds, and an unknown key of the kind's table says whose table it is (`what` kind `kind`).
+    pub(crate) fn read<S>(
         &self,
         kind: &str,
         kind_key: &str,
+        what: &str,
         checks: &mut Checks,
         read: impl FnOnce(&R, &mut Checks) -> Option<S>,
     ) -> Option<S> {
-        match self.get(kind) {
-            Some(e) => read(&e.read, checks),
-            None => {
-                checks.one_of(kind_key, kind, &self.names());
-                None
-            }
-        }
+        let Some(e) = self.get(kind) else {
+            checks.one_of(kind_key, kind, &self.names());
+            return None;
+        };
+        let n = checks.problems().len();
+        let spec = read(&e.read, checks);
+        checks.name_unknown_keys(n, &format!("{what} kind `{kind}`"));
+        spec
     }
 }
 
 /// The component kinds a scenario may name.
 #[derive(Default)]
 pub struct Registry {
-    controllers: Kinds<Entry<ControllerReader>>,
-    observers: Kinds<Entry<ObserverReader>>,
-    plants: Kinds<Entry<PlantReader>>,
+    pub(crate) controllers: Kinds<Entry<ControllerReader>>,
+    pub(crate) observers: Kinds<Entry<ObserverReader>>,
+    pub(crate) plants: Kinds<Entry<PlantReader>>,
 }
 
 impl fmt::Debug for Registry {
@@ -640,93 +645,5 @@ impl Registry {
     /// The registered plant kinds.
     pub fn plant_kinds(&self) -> Vec<&str> {
         self.plants.names()
-    }
-
-    /// The structural problems of a controller kind's table (none for an unknown kind).
-    pub(crate) fn controller_shape(
-        &self,
-        kind: &str,
-        table: toml::Table,
-        prefix: &str,
-        source: &Source<'_>,
-    ) -> Vec<Problem> {
-        self.controllers.shape(kind, table, prefix, source)
-    }
-    /// The structural problems of an observer kind's table.
-    pub(crate) fn observer_shape(
-        &self,
-        kind: &str,
-        table: toml::Table,
-        prefix: &str,
-        source: &Source<'_>,
-    ) -> Vec<Problem> {
-        self.observers.shape(kind, table, prefix, source)
-    }
-    /// The structural problems of a plant kind's table.
-    pub(crate) fn plant_shape(
-        &self,
-        kind: &str,
-        table: toml::Table,
-        prefix: &str,
-        source: &Source<'_>,
-    ) -> Vec<Problem> {
-        self.plants.shape(kind, table, prefix, source)
-    }
-
-    /// Whether controller kind `kind` needs its table.
-    pub(crate) fn controller_table_required(&self, kind: &str) -> bool {
-        self.controllers.get(kind).is_some_and(|e| e.table_required)
-    }
-
-    /// Reads `[controller.<kind>]` (`table`, at dotted key `prefix`); `None` with a problem pushed
-    /// for an unknown kind or an invalid table. `kind_key` is where the kind was named.
-    #[allow(clippy::too_many_arguments)] // the table, where it is, and what reads it
-    pub(crate) fn read_controller(
-        &self,
-        kind: &str,
-        kind_key: &str,
-        table: toml::Table,
-        prefix: &str,
-        source: &Source<'_>,
-        ctx: &ScenarioContext<'_>,
-        checks: &mut Checks,
-    ) -> Option<ControllerSpec> {
-        self.controllers.read(kind, kind_key, checks, |read, c| {
-            read(table, prefix, source, ctx, c)
-        })
-    }
-
-    /// Reads an observer table (without its `kind`).
-    #[allow(clippy::too_many_arguments)] // the table, where it is, and what reads it
-    pub(crate) fn read_observer(
-        &self,
-        kind: &str,
-        kind_key: &str,
-        table: toml::Table,
-        prefix: &str,
-        source: &Source<'_>,
-        ctx: &ObserverContext,
-        checks: &mut Checks,
-    ) -> Option<ObserverSpec> {
-        self.observers.read(kind, kind_key, checks, |read, c| {
-            read(table, prefix, source, ctx, c)
-        })
-    }
-
-    /// Reads the plant table (without its `kind`).
-    #[allow(clippy::too_many_arguments)] // the table, where it is, and what reads it
-    pub(crate) fn read_plant(
-        &self,
-        kind: &str,
-        kind_key: &str,
-        table: toml::Table,
-        prefix: &str,
-        source: &Source<'_>,
-        ctx: &ScenarioContext<'_>,
-        checks: &mut Checks,
-    ) -> Option<PlantSpec> {
-        self.plants.read(kind, kind_key, checks, |read, c| {
-            read(table, prefix, source, ctx, c)
-        })
     }
 }

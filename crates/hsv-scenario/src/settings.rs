@@ -204,7 +204,7 @@ fn component_shapes(registry: &Registry, doc: &toml::Table, source: &Source<'_>)
     if let Some(mut ctl) = table(doc.get("controller")) {
         if let Some(kind) = ctl.get("kind").and_then(|k| k.as_str()).map(str::to_string) {
             if let Some(t) = table(ctl.remove(&kind).as_ref()) {
-                out.extend(registry.controller_shape(
+                out.extend(registry.controllers.shape(
                     &kind,
                     t,
                     &format!("controller.{kind}"),
@@ -220,7 +220,11 @@ fn component_shapes(registry: &Registry, doc: &toml::Table, source: &Source<'_>)
                     Some(toml::Value::String(k)) => k,
                     _ => "none".into(),
                 };
-                out.extend(registry.observer_shape(&kind, t, &format!("observer.{ch}"), source));
+                out.extend(
+                    registry
+                        .observers
+                        .shape(&kind, t, &format!("observer.{ch}"), source),
+                );
             }
         }
     }
@@ -229,7 +233,7 @@ fn component_shapes(registry: &Registry, doc: &toml::Table, source: &Source<'_>)
             Some(toml::Value::String(k)) => k,
             _ => "fahv".into(),
         };
-        out.extend(registry.plant_shape(&kind, t, "plant", source));
+        out.extend(registry.plants.shape(&kind, t, "plant", source));
     }
     out
 }
@@ -332,24 +336,25 @@ fn read_controller(
     let Some(kind) = kind else {
         return (None, tau);
     };
-    if kind_table.is_none() && registry.controller_table_required(&kind) {
+    if kind_table.is_none()
+        && registry
+            .controllers
+            .get(&kind)
+            .is_some_and(|e| e.table_required)
+    {
         c.push(
             &format!("controller.{kind}"),
             format!("controller.kind = \"{kind}\" needs a [controller.{kind}] table"),
         );
         return (None, tau);
     }
-    let n = c.problems().len();
-    let spec = registry.read_controller(
-        &kind,
-        "controller.kind",
-        kind_table.unwrap_or_default(),
-        &format!("controller.{kind}"),
-        source,
-        ctx,
-        c,
-    );
-    c.name_unknown_keys(n, &format!("controller kind `{kind}`"));
+    let prefix = format!("controller.{kind}");
+    let table = kind_table.unwrap_or_default();
+    let spec = registry
+        .controllers
+        .read(&kind, "controller.kind", "controller", c, |read, c| {
+            read(table, &prefix, source, ctx, c)
+        });
     (spec, tau)
 }
 
@@ -386,18 +391,12 @@ fn read_observers(
             .and_then(|ctl| ctl.horizon(channel))
             .unwrap_or_else(|| hsv_elm::nominal_prediction_horizon(channel));
         let ctx = ObserverContext { channel, horizon };
-        let n = c.problems().len();
-        let spec = registry.read_observer(
-            &kind,
-            &kind_key,
-            t,
-            &format!("observer.{name}"),
-            source,
-            &ctx,
-            c,
-        );
-        c.name_unknown_keys(n, &format!("observer kind `{kind}`"));
-        spec
+        let prefix = format!("observer.{name}");
+        registry
+            .observers
+            .read(&kind, &kind_key, "observer", c, |read, c| {
+                read(t, &prefix, source, &ctx, c)
+            })
     })
 }
 
@@ -411,10 +410,11 @@ fn read_plant(
 ) -> Option<PlantSpec> {
     let mut t = table.cloned().unwrap_or_default();
     let kind = take_kind(&mut t, "plant.kind", Some("fahv"), c)?;
-    let n = c.problems().len();
-    let spec = registry.read_plant(&kind, "plant.kind", t, "plant", source, ctx, c);
-    c.name_unknown_keys(n, &format!("plant kind `{kind}`"));
-    spec
+    registry
+        .plants
+        .read(&kind, "plant.kind", "plant", c, |read, c| {
+            read(t, "plant", source, ctx, c)
+        })
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -26,6 +26,9 @@
 //!   figures (docs/results.md, docs/figures/).
 //! - `hsv tune SCENARIO --param KEY=lo:hi[:log]… --budget N` and `hsv sweep SCENARIO --param KEY=a:b:n
 //!   [--plot]`.
+//! - `hsv tune-study scenarios/tuning.toml [--results docs/results.md]` — every method tuned by the
+//!   same procedure from several seeds, flown on every case; spread, Mann–Whitney verdicts and
+//!   Pareto figures (issue 16, docs/tuning.md §10).
 //! - `hsv campaign CAMPAIGN.toml --runs N [--jobs J] [--seed S] [--shard i/N] --out DIR` and
 //!   `hsv campaign-merge DIR… --out DIR`, `hsv campaign-plot DIR… --out STEM` — Monte Carlo
 //!   campaigns (`docs/campaigns.md`).
@@ -43,6 +46,7 @@ pub mod plots;
 pub mod report;
 pub mod sim;
 pub mod sweep_plot;
+pub mod tune_study;
 
 use std::process::ExitCode;
 
@@ -77,6 +81,7 @@ enum Command {
     Report(report::ReportArgs),
     /// Tune gains by a seeded random / Latin-hypercube search with one cost for every method.
     Tune(hsv_tune::TuneArgs),
+    TuneStudy(tune_study::TuneStudyArgs),
     /// Run a one- or two-parameter grid and tabulate the metrics.
     Sweep(sweep_plot::SweepPlotArgs),
     /// Fly a seeded Monte Carlo campaign (or one shard of it) in parallel.
@@ -169,6 +174,7 @@ impl App {
             Command::Margins(a) => margins::margins_cmd(a),
             Command::Report(a) => report::report_cmd(a),
             Command::Tune(a) => hsv_tune::tune_cmd(a),
+            Command::TuneStudy(a) => tune_study::tune_study_cmd(a),
             Command::Sweep(a) => sweep_plot::sweep_cmd(a),
             Command::Campaign(a) => campaign::run(a),
             Command::CampaignMerge(a) => campaign::merge(a),

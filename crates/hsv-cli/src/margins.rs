@@ -30,7 +30,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use hsv_scenario::{Settings, load_scenario};
 
-use crate::report::{BEGIN, END, write_section};
+use crate::report::{MARGINS, write_section};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -466,18 +466,20 @@ pub fn table(ms: &[Margins]) -> String {
 fn section(ms: &[Margins], command: &str) -> String {
     let c = CRITERION;
     format!(
-        "{BEGIN}\n## Robustness margins (Case 1, beyond the paper)\n\n\
+        "{}\n## Robustness margins (Case 1, beyond the paper)\n\n\
 Measured by `{command}` on the nonlinear simulation (bisection; `crates/hsv-cli/src/margins.rs`). \
 A margin keeps the run complete and, after {} s, within |e_h| ≤ {} ft and |e_V| ≤ {} ft/s. Delay: a pure \
 delay of whole control steps on both inputs; its linear estimate is the stability limit of the \
 closed loop linearised at the start trim with the delay line in its state. Elevator ω: a \
 second-order actuator with ζ = 0.7 and no rate limit. Gains multiply the applied input. Case 3 k: \
 the scale of every Case 3 disturbance term (paper: 0.5) the method survives (completes). `≥`/`≤`: \
-the search reached the end of its range. `fails at nominal` in the linear column: the linearised loop is unstable without any delay (the first-order-filter SMPC at the start trim: the 20.7 rad/s elastic pair at |μ| = 1.00008; the nonlinear loop flies in a limit cycle); `n/a`: the baselines do not expose their state to the linearisation.\n\n{}\n{END}\n",
+the search reached the end of its range. `fails at nominal` in the linear column: the linearised loop is unstable without any delay (the first-order-filter SMPC at the start trim: the 20.7 rad/s elastic pair at |μ| = 1.00008; the nonlinear loop flies in a limit cycle); `n/a`: the baselines do not expose their state to the linearisation.\n\n{}\n{}\n",
+        MARGINS.begin,
         c.after_s,
         c.e_h_ft,
         c.e_v_ft_s,
-        table(ms)
+        table(ms),
+        MARGINS.end
     )
 }
 
@@ -561,9 +563,7 @@ pub fn margins_cmd(a: MarginsArgs) -> Result<ExitCode> {
         (None, Some(manifest)) => {
             command = format!("hsv margins --manifest {}", manifest.display());
             for m in crate::report::case_methods(manifest, "case1")? {
-                let mut set = m.set.clone();
-                set.extend(extra.iter().cloned());
-                let s = load_scenario(&m.scenario, &set)?;
+                let s = m.load(&extra)?;
                 // Case 3 with this method: its own scenario's controller, the Case 3 disturbances
                 let f = case3_of(case3.clone())?;
                 methods.push(Method {
@@ -597,7 +597,7 @@ pub fn margins_cmd(a: MarginsArgs) -> Result<ExitCode> {
         }
     }
     if let Some(results) = &a.results {
-        write_section(results, &section(&ms, &command))?;
+        write_section(results, MARGINS, &section(&ms, &command))?;
         println!("wrote the margins section of {}", results.display());
     }
     Ok(ExitCode::SUCCESS)
@@ -653,13 +653,25 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("results.md");
         std::fs::write(&p, "# Results\n\ntext\n").unwrap();
-        write_section(&p, &format!("{BEGIN}\none\n{END}\n")).unwrap();
-        write_section(&p, &format!("{BEGIN}\ntwo\n{END}\n")).unwrap();
+        let (b, e) = (MARGINS.begin, MARGINS.end);
+        write_section(&p, MARGINS, &format!("{b}\none\n{e}\n")).unwrap();
+        write_section(&p, MARGINS, &format!("{b}\ntwo\n{e}\n")).unwrap();
         let t = std::fs::read_to_string(&p).unwrap();
-        assert_eq!(t, format!("# Results\n\ntext\n\n{BEGIN}\ntwo\n{END}\n"));
+        assert_eq!(t, format!("# Results\n\ntext\n\n{b}\ntwo\n{e}\n"));
         assert_eq!(
-            existing_section(&p).unwrap(),
-            format!("{BEGIN}\ntwo\n{END}\n")
+            existing_section(&p, MARGINS).unwrap(),
+            format!("{b}\ntwo\n{e}\n")
+        );
+        // another section goes beside it and leaves it as it is
+        let (tb, te) = (crate::report::TUNING.begin, crate::report::TUNING.end);
+        write_section(&p, crate::report::TUNING, &format!("{tb}\nthree\n{te}\n")).unwrap();
+        assert_eq!(
+            existing_section(&p, MARGINS).unwrap(),
+            format!("{b}\ntwo\n{e}\n")
+        );
+        assert_eq!(
+            existing_section(&p, crate::report::TUNING).unwrap(),
+            format!("{tb}\nthree\n{te}\n")
         );
         std::fs::remove_dir_all(&dir).unwrap();
     }

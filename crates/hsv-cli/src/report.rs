@@ -54,6 +54,10 @@ struct MethodFile {
     /// A scenario of the method's own per case id (replaces the case's scenario).
     #[serde(default)]
     scenarios: BTreeMap<String, PathBuf>,
+    /// A scenario whose control tables (`[controller]`, `[observer]`) replace the case's own in
+    /// every case (`hsv_tune::procedure::compose`): the same controller on every case's plant.
+    #[serde(default)]
+    control: Option<PathBuf>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -144,6 +148,7 @@ struct Job {
     method: String,
     seed: Option<u64>,
     scenario: PathBuf,
+    control: Option<PathBuf>,
     set: Vec<String>,
     keep_trace: bool,
 }
@@ -239,6 +244,38 @@ pub(crate) struct CaseMethod {
     pub(crate) scenario: PathBuf,
     /// `--set` overrides.
     pub(crate) set: Vec<String>,
+    /// The scenario whose control tables replace the scenario's own.
+    pub(crate) control: Option<PathBuf>,
+}
+
+impl CaseMethod {
+    /// The method's settings on its case, with `extra` overrides after its own.
+    pub(crate) fn load(&self, extra: &[String]) -> Result<Settings> {
+        let mut set = self.set.clone();
+        set.extend_from_slice(extra);
+        load_method(&self.scenario, self.control.as_deref(), &set)
+    }
+}
+
+/// A case's scenario with a method's control tables (when it has them) and overrides.
+pub(crate) fn load_method(
+    scenario: &Path,
+    control: Option<&Path>,
+    set: &[String],
+) -> Result<Settings> {
+    match control {
+        None => Ok(load_scenario(scenario, set)?),
+        Some(c) => {
+            let text = hsv_tune::procedure::compose(scenario, Some(c))?;
+            hsv_scenario::parse_scenario(&text, scenario, set).with_context(|| {
+                format!(
+                    "{} with the controller and observers of {}",
+                    scenario.display(),
+                    c.display()
+                )
+            })
+        }
+    }
 }
 
 /// The methods of case `case_id` of the manifest at `path`, in the case's order.
@@ -256,6 +293,7 @@ pub(crate) fn case_methods(path: &Path, case_id: &str) -> Result<Vec<CaseMethod>
                 label: method.label.clone(),
                 scenario: base.join(method.scenarios.get(&c.id).unwrap_or(&c.scenario)),
                 set: method.set.clone(),
+                control: method.control.as_ref().map(|p| base.join(p)),
             }
         })
         .collect())
@@ -272,6 +310,7 @@ fn jobs_of(m: &Manifest, base: &Path, quick: bool) -> Vec<Job> {
                 method: id.clone(),
                 seed: None,
                 scenario: base.join(scenario),
+                control: method.control.as_ref().map(|p| base.join(p)),
                 set: method.set.clone(),
                 keep_trace: c.figure_methods.contains(id) && !c.figures.is_empty(),
             });
@@ -298,6 +337,7 @@ fn jobs_of(m: &Manifest, base: &Path, quick: bool) -> Vec<Job> {
                         .get(&s.case)
                         .unwrap_or(&m.cases[ci].scenario),
                 ),
+                control: method.control.as_ref().map(|p| base.join(p)),
                 set,
                 keep_trace: false,
             });
@@ -312,7 +352,7 @@ fn jobs_of(m: &Manifest, base: &Path, quick: bool) -> Vec<Job> {
 }
 
 fn run_job(job: &Job) -> Result<(Settings, RunOutput, Option<Table>)> {
-    let s = load_scenario(&job.scenario, &job.set)?;
+    let s = load_method(&job.scenario, job.control.as_deref(), &job.set)?;
     let out = hsv_scenario::run(&s)
         .with_context(|| format!("building the controller of {}", job.scenario.display()))?;
     let table = if job.keep_trace {
@@ -343,7 +383,7 @@ pub fn report_cmd(a: ReportArgs) -> Result<ExitCode> {
     let jobs = jobs_of(&manifest, &base, a.quick);
     // every scenario must load before anything runs or is written
     for j in &jobs {
-        load_scenario(&j.scenario, &j.set).with_context(|| {
+        load_method(&j.scenario, j.control.as_deref(), &j.set).with_context(|| {
             format!(
                 "case `{}`, method `{}`",
                 manifest.cases[j.case].id, j.method
@@ -457,11 +497,14 @@ pub fn report_cmd(a: ReportArgs) -> Result<ExitCode> {
         })
         .collect();
     let json = serde_json::to_string_pretty(&records)?;
-    // the margins section (`hsv margins --manifest … --results …`) is kept across reports
+    // the tuning-study and margins sections (`hsv tune-study … --results …`, `hsv margins
+    // --manifest … --results …`) are kept across reports
     let mut md = md;
-    if let Some(margins) = existing_section(&a.out.join("results.md")) {
-        md.push('\n');
-        md.push_str(&margins);
+    for section in [TUNING, MARGINS] {
+        if let Some(kept) = existing_section(&a.out.join("results.md"), section) {
+            md.push('\n');
+            md.push_str(&kept);
+        }
     }
     for (name, text) in [("results.json", &json), ("results.md", &md)] {
         let path = a.out.join(name);
@@ -676,18 +719,35 @@ fn markdown(m: &Manifest, manifest: &str, jobs: &[Job], results: &[Done], quick:
     s
 }
 
-/// The section of docs/results.md, between these markers (replaced on each run).
-pub(crate) const BEGIN: &str =
-    "<!-- margins:begin (hsv margins --manifest; kept by hsv report) -->";
-/// End marker.
-pub(crate) const END: &str = "<!-- margins:end -->";
+/// A section of docs/results.md that another command writes between two markers (replaced on
+/// each run of that command) and `hsv report` keeps.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Section {
+    /// Begin marker.
+    pub(crate) begin: &'static str,
+    /// End marker.
+    pub(crate) end: &'static str,
+}
 
-/// Writes the margins section into a results file: replaces the marked section, or appends it.
-pub(crate) fn write_section(path: &Path, text: &str) -> Result<()> {
+/// The margins section (`hsv margins --manifest … --results …`).
+pub(crate) const MARGINS: Section = Section {
+    begin: "<!-- margins:begin (hsv margins --manifest; kept by hsv report) -->",
+    end: "<!-- margins:end -->",
+};
+
+/// The tuning-study section (`hsv tune-study … --results …`).
+pub(crate) const TUNING: Section = Section {
+    begin: "<!-- tuning:begin (hsv tune-study; kept by hsv report) -->",
+    end: "<!-- tuning:end -->",
+};
+
+/// Writes a section into a results file: replaces the marked section, or appends it.
+pub(crate) fn write_section(path: &Path, section: Section, text: &str) -> Result<()> {
     let old = std::fs::read_to_string(path).unwrap_or_default();
-    let new = match (old.find(BEGIN), old.find(END)) {
+    let (begin, end) = (section.begin, section.end);
+    let new = match (old.find(begin), old.find(end)) {
         (Some(a), Some(b)) if b > a => {
-            let rest = &old[b + END.len()..];
+            let rest = &old[b + end.len()..];
             let rest = rest.strip_prefix('\n').unwrap_or(rest);
             format!("{}{text}{rest}", &old[..a])
         }
@@ -698,12 +758,12 @@ pub(crate) fn write_section(path: &Path, text: &str) -> Result<()> {
         .with_context(|| format!("writing {}", path.display()))
 }
 
-/// The marked margins section of a results file, if any (what `hsv report` keeps).
-pub(crate) fn existing_section(path: &Path) -> Option<String> {
+/// The marked section of a results file, if any (what `hsv report` keeps).
+pub(crate) fn existing_section(path: &Path, section: Section) -> Option<String> {
     let old = std::fs::read_to_string(path).ok()?;
-    let a = old.find(BEGIN)?;
-    let b = old[a..].find(END)? + a;
-    Some(format!("{}\n", &old[a..b + END.len()]))
+    let a = old.find(section.begin)?;
+    let b = old[a..].find(section.end)? + a;
+    Some(format!("{}\n", &old[a..b + section.end.len()]))
 }
 
 #[cfg(test)]
@@ -726,7 +786,7 @@ mod tests {
         let jobs = jobs_of(&m, &root.join("scenarios"), true);
         assert!(jobs.len() >= 12, "{} runs", jobs.len());
         for j in &jobs {
-            load_scenario(&j.scenario, &j.set)
+            load_method(&j.scenario, j.control.as_deref(), &j.set)
                 .unwrap_or_else(|e| panic!("{} / {}: {e}", m.cases[j.case].id, j.method));
         }
     }

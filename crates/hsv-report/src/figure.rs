@@ -17,6 +17,12 @@ pub struct Series {
     /// Drawn after the panel's other series (its legend place is unchanged), so that a reference —
     /// the true disturbance beside its estimates, say — is not hidden under them.
     pub on_top: bool,
+    /// Draw each point as a small dot, without joining them (a scatter: the candidates of a
+    /// search, say), instead of a line.
+    pub markers: bool,
+    /// Take the colour of the panel's series at this index instead of its own (e.g. a front drawn
+    /// over the points it belongs to); the series at that index should come first.
+    pub color_of: Option<usize>,
 }
 
 impl Series {
@@ -27,7 +33,23 @@ impl Series {
             x,
             y,
             on_top: false,
+            markers: false,
+            color_of: None,
         }
+    }
+
+    /// The series, in the colour of the panel's series `i` ([`Series::color_of`]).
+    #[must_use]
+    pub fn colored_as(mut self, i: usize) -> Self {
+        self.color_of = Some(i);
+        self
+    }
+
+    /// The series, drawn as dots ([`Series::markers`]).
+    #[must_use]
+    pub fn as_markers(mut self) -> Self {
+        self.markers = true;
+        self
     }
 
     /// The series, drawn on top of the others ([`Series::on_top`]).

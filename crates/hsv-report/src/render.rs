@@ -566,7 +566,7 @@ fn draw_panel<DB: DrawingBackend>(
         0
     };
     for (i, s) in panel.series.iter().enumerate() {
-        let legend_style = palette(i).stroke_width(st.px(LINE_WIDTH));
+        let legend_style = palette(s.color_of.unwrap_or(i)).stroke_width(st.px(LINE_WIDTH));
         // an empty series carries the legend entry; the data are drawn below
         let ann = chart
             .draw_series(LineSeries::new(std::iter::empty(), legend_style))
@@ -582,7 +582,22 @@ fn draw_panel<DB: DrawingBackend>(
         .filter(|&i| !panel.series[i].on_top)
         .chain((0..panel.series.len()).filter(|&i| panel.series[i].on_top));
     for i in order {
-        let (color, segments) = (palette(i), &decimated[i]);
+        let (color, segments) = (
+            palette(panel.series[i].color_of.unwrap_or(i)),
+            &decimated[i],
+        );
+        if panel.series[i].markers {
+            let s = &panel.series[i];
+            let r = st.px(2.5);
+            let dots = s
+                .x
+                .iter()
+                .zip(&s.y)
+                .filter(|(x, y)| plottable(**x) && plottable(**y))
+                .map(|(&x, &y)| Circle::new((x, y), r, color.filled()));
+            chart.draw_series(dots).map_err(e)?;
+            continue;
+        }
         if st.raster {
             draw_raster_segments(root, chart.plotting_area(), segments, color, st)?;
         } else {

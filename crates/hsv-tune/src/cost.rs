@@ -227,7 +227,7 @@ pub struct Cost {
 }
 
 /// The metrics a study keeps of a run (a subset of [`hsv_scenario::Metrics`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct MetricsSummary {
     /// RMSE of e_V \[ft/s\].
     pub rmse_e_v_ft_s: f64,

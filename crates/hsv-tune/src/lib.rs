@@ -43,8 +43,10 @@
 pub mod cli;
 pub mod cost;
 pub mod error;
+pub mod procedure;
 pub mod sample;
 pub mod space;
+pub mod stats;
 pub mod study;
 pub mod sweep;
 pub mod tune;
@@ -54,7 +56,7 @@ pub use cli::{SweepArgs, TuneArgs, sweep_cmd, sweep_to_csv, tune_cmd};
 pub use cost::{Cost, CostKind, CostWeights, MetricsSummary, Outcome};
 pub use error::TuneError;
 pub use sample::{SearchMethod, candidates, sample_unit};
-pub use space::{GridSpec, ParamSpec};
+pub use space::{Dim, GridSpec, ParamSpec};
 pub use study::Evaluation;
 pub use sweep::{SweepOptions, SweepRecord, grid_points, sweep, sweep_with};
 pub use tune::{

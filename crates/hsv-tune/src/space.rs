@@ -11,10 +11,16 @@ use serde::Serialize;
 
 use crate::error::TuneError;
 
-/// One dimension of a search box: a scenario key and the interval its value is drawn from.
+/// One dimension of a search box: a scenario key (or a group of keys) and the interval its value is
+/// drawn from.
+///
+/// A key may hold one brace group, `controller.tsmc.{v,h,gamma,alpha,q}.eta`: the dimension then
+/// sets every key of the group (**tied**: the same value at each), or, with the `:scale` flag,
+/// **multiplies** the value the scenario holds at each key by the drawn factor — one dimension for
+/// a set of per-channel gains whose ratios are kept (`KEY=0.1:10:log:scale`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ParamSpec {
-    /// Dotted scenario key, e.g. `controller.smpc.h.t-s`.
+    /// Dotted scenario key, e.g. `controller.smpc.h.t-s`, possibly with one brace group.
     pub key: String,
     /// Lower end of the interval (inclusive).
     pub lo: f64,
@@ -22,10 +28,47 @@ pub struct ParamSpec {
     pub hi: f64,
     /// Sample uniformly in ln(value) instead of in the value (needs `lo > 0`).
     pub log: bool,
+    /// The value is a factor on the scenario's value at each key (`:scale`), not the value itself.
+    pub scale: bool,
+}
+
+/// The scenario keys one dimension of a search or sweep sets, and how.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Dim {
+    /// The dimension's name: the key as given (with its brace group).
+    pub label: String,
+    /// The scenario keys it sets, the brace group expanded in order.
+    pub targets: Vec<String>,
+    /// Multiply the scenario's value at each target by the dimension's value.
+    pub scale: bool,
+}
+
+impl Dim {
+    /// The dimension of `key` (brace group expanded), setting or scaling.
+    pub fn new(key: &str, scale: bool) -> Self {
+        Dim {
+            label: key.to_string(),
+            targets: expand_group(key),
+            scale,
+        }
+    }
+}
+
+/// `a.{b,c}.d` → `a.b.d`, `a.c.d`; a key without a brace group → itself. The shape was checked by
+/// `split_key`.
+pub fn expand_group(key: &str) -> Vec<String> {
+    match (key.find('{'), key.find('}')) {
+        (Some(open), Some(close)) if open < close => key[open + 1..close]
+            .split(',')
+            .map(|alt| format!("{}{}{}", &key[..open], alt.trim(), &key[close + 1..]))
+            .collect(),
+        _ => vec![key.to_string()],
+    }
 }
 
 impl ParamSpec {
-    /// Parses `KEY=lo:hi` or `KEY=lo:hi:log` (`KEY=lo:hi:lin` is accepted as the explicit linear form).
+    /// Parses `KEY=lo:hi`, then optional flags: `:log` (`:lin` is accepted as the explicit linear
+    /// form) and `:scale`, e.g. `controller.tsmc.{v,h}.eta=0.1:10:log:scale`.
     pub fn parse(spec: &str) -> Result<Self, TuneError> {
         let err = |reason: String| TuneError::ParamSpec {
             spec: spec.to_string(),
@@ -33,20 +76,30 @@ impl ParamSpec {
         };
         let (key, range) = split_key(spec).map_err(err)?;
         let parts: Vec<&str> = range.split(':').map(str::trim).collect();
-        let log = match parts.len() {
-            2 => false,
-            3 => match parts[2] {
-                "log" => true,
-                "lin" | "linear" => false,
-                other => return Err(err(format!("expected `log` after lo:hi, found `{other}`"))),
-            },
-            _ => {
-                return Err(err(
-                    "expected KEY=lo:hi or KEY=lo:hi:log (e.g. controller.smpc.h.t-s=2:30:log)"
-                        .into(),
-                ));
+        if !(2..=4).contains(&parts.len()) {
+            return Err(err(
+                "expected KEY=lo:hi, KEY=lo:hi:log or KEY=lo:hi:log:scale (e.g. controller.smpc.h.t-s=2:30:log)"
+                    .into(),
+            ));
+        }
+        let (mut log, mut scale, mut scale_seen, mut log_seen) = (false, false, false, false);
+        for flag in &parts[2..] {
+            match *flag {
+                "log" | "lin" | "linear" if !log_seen => {
+                    log = *flag == "log";
+                    log_seen = true;
+                }
+                "scale" if !scale_seen => {
+                    scale = true;
+                    scale_seen = true;
+                }
+                other => {
+                    return Err(err(format!(
+                        "expected KEY=lo:hi[:log][:scale]: the flags after lo:hi are `log` (or `lin`) and `scale`, each at most once; found `{other}`"
+                    )));
+                }
             }
-        };
+        }
         let lo = number(parts[0], "lo").map_err(err)?;
         let hi = number(parts[1], "hi").map_err(err)?;
         if lo >= hi {
@@ -55,7 +108,18 @@ impl ParamSpec {
         if log && lo <= 0.0 {
             return Err(err(format!("a log range needs lo > 0, found lo = {lo}")));
         }
-        Ok(ParamSpec { key, lo, hi, log })
+        Ok(ParamSpec {
+            key,
+            lo,
+            hi,
+            log,
+            scale,
+        })
+    }
+
+    /// The scenario keys this dimension sets, and how.
+    pub fn dim(&self) -> Dim {
+        Dim::new(&self.key, self.scale)
     }
 
     /// The value at unit coordinate `u` ∈ [0, 1]: lo + u·(hi − lo), or lo·(hi/lo)^u for a log range;
@@ -97,6 +161,9 @@ impl fmt::Display for ParamSpec {
         write!(f, "{}={}:{}", self.key, self.lo, self.hi)?;
         if self.log {
             write!(f, ":log")?;
+        }
+        if self.scale {
+            write!(f, ":scale")?;
         }
         Ok(())
     }
@@ -148,6 +215,11 @@ impl GridSpec {
         Ok(GridSpec { key, a, b, n })
     }
 
+    /// The scenario keys this axis sets (a brace group is tied: the same value at each).
+    pub fn dim(&self) -> Dim {
+        Dim::new(&self.key, false)
+    }
+
     /// The grid's values, `a` first and exactly `b` last.
     pub fn values(&self) -> Vec<f64> {
         if self.n == 1 {
@@ -192,13 +264,48 @@ fn split_key(spec: &str) -> Result<(String, &str), String> {
     if key.split('.').any(|p| p.is_empty()) {
         return Err(format!("key `{key}` has an empty segment"));
     }
-    if let Some(c) = key
-        .chars()
-        .find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.')))
-    {
-        return Err(format!(
-            "key `{key}` contains `{c}`: expected a dotted scenario key like controller.smpc.h.t-s"
-        ));
+    let (opens, closes) = (key.matches('{').count(), key.matches('}').count());
+    let plain = |k: &str| {
+        k.chars()
+            .find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.')))
+    };
+    if opens == 0 && closes == 0 {
+        if let Some(c) = plain(key) {
+            return Err(format!(
+                "key `{key}` contains `{c}`: expected a dotted scenario key like controller.smpc.h.t-s"
+            ));
+        }
+        return Ok((key.to_string(), rest));
+    }
+    let group_err = || {
+        format!(
+            "key `{key}`: expected at most one brace group of non-empty alternatives, like controller.tsmc.{{v,h}}.eta"
+        )
+    };
+    let (open, close) = (key.find('{'), key.find('}'));
+    let (Some(open), Some(close)) = (open, close) else {
+        return Err(group_err());
+    };
+    if opens != 1 || closes != 1 || close < open {
+        return Err(group_err());
+    }
+    let alternatives: Vec<&str> = key[open + 1..close].split(',').map(str::trim).collect();
+    if alternatives.iter().any(|a| a.is_empty()) {
+        return Err(group_err());
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for target in expand_group(key) {
+        if let Some(c) = plain(&target) {
+            return Err(format!(
+                "key `{key}` contains `{c}`: expected a dotted scenario key like controller.smpc.h.t-s"
+            ));
+        }
+        if target.split('.').any(|p| p.is_empty()) {
+            return Err(format!("key `{target}` (of `{key}`) has an empty segment"));
+        }
+        if !seen.insert(target.clone()) {
+            return Err(format!("key `{key}` names `{target}` twice"));
+        }
     }
     Ok((key.to_string(), rest))
 }
@@ -237,6 +344,52 @@ mod tests {
             assert_eq!(back.to_bits(), x.to_bits(), "{text}");
         }
         assert_eq!(toml_number(3.4, true), "3");
+    }
+
+    #[test]
+    fn brace_groups_expand_in_order_and_scale_is_a_flag() {
+        let p = ParamSpec::parse("controller.tsmc.{v, h,q}.eta=0.1:10:log:scale").unwrap();
+        assert!(p.log && p.scale);
+        let d = p.dim();
+        assert_eq!(
+            d.targets,
+            [
+                "controller.tsmc.v.eta",
+                "controller.tsmc.h.eta",
+                "controller.tsmc.q.eta"
+            ]
+        );
+        assert!(d.scale);
+        assert_eq!(
+            p.to_string(),
+            "controller.tsmc.{v, h,q}.eta=0.1:10:log:scale"
+        );
+        // flags in either order, linear scaling, a plain key is its own group
+        let q = ParamSpec::parse("a.{x,y}=0:2:scale:lin").unwrap();
+        assert!(q.scale && !q.log);
+        assert_eq!(ParamSpec::parse("a.b=1:2").unwrap().dim().targets, ["a.b"]);
+        // a tied group without :scale
+        let t = ParamSpec::parse("a.{x,y}.z=1:2").unwrap();
+        assert!(!t.scale && t.dim().targets == ["a.x.z", "a.y.z"]);
+    }
+
+    #[test]
+    fn malformed_groups_and_flags_are_rejected_with_the_reason() {
+        for (spec, says) in [
+            ("a.{x,,y}=1:2", "brace group"),
+            ("a.{x,y=1:2", "brace group"),
+            ("a.{x}.{y}=1:2", "brace group"),
+            ("a.}x{=1:2", "brace group"),
+            ("a.{x,x}=1:2", "twice"),
+            ("a.{x,y z}=1:2", "contains"),
+            ("a.b=1:2:scale:scale", "each at most once"),
+            ("a.b=1:2:log:lin", "each at most once"),
+            ("a.b=1:2:log:scale:x", "expected KEY=lo:hi"),
+            ("a.b=1:2:x", "expected KEY=lo:hi[:log][:scale]"),
+        ] {
+            let e = ParamSpec::parse(spec).unwrap_err().to_string();
+            assert!(e.contains(says), "{spec}: {e}");
+        }
     }
 
     #[test]

@@ -14,7 +14,7 @@ use hsv_scenario::{LoadError, Problem, parse_scenario};
 
 use crate::cost::{Cost, CostWeights, MetricsSummary, Outcome};
 use crate::error::{Result, TuneError};
-use crate::space::toml_number;
+use crate::space::{Dim, toml_number};
 
 /// One evaluated point of a search or a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -39,9 +39,12 @@ pub(crate) struct Study {
     path: PathBuf,
     text: String,
     base_overrides: Vec<String>,
-    keys: Vec<String>,
-    /// Per key: the scenario holds an integer there (written back as an integer).
-    integer: Vec<bool>,
+    dims: Vec<Dim>,
+    /// Per dimension and target: the scenario holds an integer there (written back as an integer).
+    integer: Vec<Vec<bool>>,
+    /// Per dimension and target: the scenario's value there (the base of a `:scale` dimension; 1
+    /// otherwise).
+    bases: Vec<Vec<f64>>,
     weights: CostWeights,
 }
 
@@ -51,15 +54,17 @@ impl Study {
     pub(crate) fn new(
         path: &Path,
         base_overrides: &[String],
-        keys: Vec<String>,
+        dims: Vec<Dim>,
         probes: &[Vec<f64>],
         weights: CostWeights,
     ) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| TuneError::io(path, e))?;
         let mut seen = std::collections::BTreeSet::new();
-        for k in &keys {
-            if !seen.insert(k.as_str()) {
-                return Err(TuneError::Study(format!("key `{k}` appears twice")));
+        for d in &dims {
+            for k in &d.targets {
+                if !seen.insert(k.as_str()) {
+                    return Err(TuneError::Study(format!("key `{k}` appears twice")));
+                }
             }
         }
         let mut doc: toml::Table = toml::from_str(&text).map_err(|e| TuneError::Toml {
@@ -67,16 +72,27 @@ impl Study {
             message: e.message().trim().to_string(),
         })?;
         apply_overrides(&mut doc, base_overrides).map_err(TuneError::Study)?;
-        let integer = keys
+        let integer = dims
             .iter()
-            .map(|k| matches!(lookup(&doc, k), Some(toml::Value::Integer(_))))
+            .map(|d| {
+                d.targets
+                    .iter()
+                    .map(|k| matches!(lookup(&doc, k), Some(toml::Value::Integer(_))))
+                    .collect()
+            })
             .collect();
+        let bases = dims
+            .iter()
+            .map(|d| scale_bases(&doc, d))
+            .collect::<std::result::Result<Vec<_>, String>>()
+            .map_err(TuneError::Study)?;
         let study = Study {
             path: path.to_path_buf(),
             text,
             base_overrides: base_overrides.to_vec(),
-            keys,
+            dims,
             integer,
+            bases,
             weights,
         };
         study.check(probes)?;
@@ -149,16 +165,27 @@ impl Study {
     /// Whether the study sets `key`, a table holding it, or a key inside it.
     fn touches(&self, key: &str) -> bool {
         let inside = |a: &str, b: &str| a.strip_prefix(b).is_some_and(|r| r.starts_with('.'));
-        self.keys
+        self.dims
             .iter()
+            .flat_map(|d| &d.targets)
             .any(|k| k == key || inside(key, k) || inside(k, key))
     }
 
-    /// The `--set` overrides of one point: the base overrides, then one per key.
+    /// The `--set` overrides of one point: the base overrides, then one per target key (a
+    /// `:scale` dimension's value times the scenario's value there).
     pub(crate) fn overrides(&self, values: &[f64]) -> Vec<String> {
         let mut o = self.base_overrides.clone();
-        for ((k, &x), &int) in self.keys.iter().zip(values).zip(&self.integer) {
-            o.push(format!("{k}={}", toml_number(x, int)));
+        for (((d, &x), ints), bases) in self
+            .dims
+            .iter()
+            .zip(values)
+            .zip(&self.integer)
+            .zip(&self.bases)
+        {
+            for ((k, &int), &base) in d.targets.iter().zip(ints).zip(bases) {
+                let v = if d.scale { base * x } else { x };
+                o.push(format!("{k}={}", toml_number(v, int)));
+            }
         }
         o
     }
@@ -172,10 +199,17 @@ impl Study {
 
     /// Loads, runs and scores one point. Never fails: a rejected candidate is an `invalid` outcome.
     pub(crate) fn evaluate(&self, index: usize, values: &[f64]) -> Evaluation {
+        // a dimension that sets integers (every target, not scaled) is drawn as a whole number
         let values: Vec<f64> = values
             .iter()
-            .zip(&self.integer)
-            .map(|(&x, &int)| if int { x.round() } else { x })
+            .zip(self.dims.iter().zip(&self.integer))
+            .map(|(&x, (d, ints))| {
+                if !d.scale && ints.iter().all(|&i| i) {
+                    x.round()
+                } else {
+                    x
+                }
+            })
             .collect();
         let outcome = match parse_scenario(&self.text, &self.path, &self.overrides(&values)) {
             Err(e) => Outcome {
@@ -262,6 +296,31 @@ impl Study {
         bar.finish_and_clear();
         Ok(results)
     }
+}
+
+/// Per target of `dim`: the number the scenario holds there when `dim` scales it (1 for a dimension
+/// that sets its targets). Errors name the dimension and the key without a number.
+pub(crate) fn scale_bases(doc: &toml::Table, dim: &Dim) -> std::result::Result<Vec<f64>, String> {
+    dim.targets
+        .iter()
+        .map(|k| {
+            if !dim.scale {
+                return Ok(1.0);
+            }
+            match lookup(doc, k) {
+                Some(toml::Value::Float(x)) => Ok(*x),
+                Some(toml::Value::Integer(i)) => Ok(*i as f64),
+                Some(_) => Err(format!(
+                    "`{}`: a :scale dimension multiplies the scenario's number at each key, and `{k}` holds no number",
+                    dim.label
+                )),
+                None => Err(format!(
+                    "`{}`: a :scale dimension multiplies the scenario's number at each key, and the scenario has no `{k}` (write it in the file or with --set)",
+                    dim.label
+                )),
+            }
+        })
+        .collect()
 }
 
 /// The value at a dotted key of a TOML table.

@@ -139,7 +139,7 @@ pub fn sweep_with(
             grid.len()
         )));
     }
-    let keys = grid.iter().map(|g| g.key.clone()).collect();
+    let keys = grid.iter().map(GridSpec::dim).collect();
     // probes: the first and the last point of the grid
     let probes = [
         grid.iter().map(|g| g.a).collect(),

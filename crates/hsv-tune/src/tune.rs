@@ -13,8 +13,8 @@ use serde::Serialize;
 use crate::cost::CostWeights;
 use crate::error::{Result, TuneError};
 use crate::sample::{SearchMethod, candidates};
-use crate::space::ParamSpec;
-use crate::study::{Evaluation, Study, lookup, stderr_is_terminal};
+use crate::space::{Dim, ParamSpec};
+use crate::study::{Evaluation, Study, lookup, scale_bases, stderr_is_terminal};
 use crate::write::{evaluations_csv, parent_dir, relative_path, write_atomic};
 
 /// Everything of a search but the scenario and the box.
@@ -276,7 +276,7 @@ pub fn tune_with(
             "the budget must be at least 1 candidate".into(),
         ));
     }
-    let keys = space.iter().map(|p| p.key.clone()).collect();
+    let keys = space.iter().map(ParamSpec::dim).collect();
     // probes: the box's low corner, centre and high corner
     let probes: Vec<Vec<f64>> = [0.0, 0.5, 1.0]
         .iter()
@@ -375,7 +375,7 @@ pub fn tune_widening(
         let mut next = Vec::new();
         let mut changes = Vec::new();
         if stop.is_none() {
-            let keys = space.iter().map(|p| p.key.clone()).collect();
+            let keys = space.iter().map(ParamSpec::dim).collect();
             let study = Study::new(scenario, base_overrides, keys, &[], options.weights)?;
             let (widened, lines, moved) = widen(&study, &space, &record.best().values, &found);
             if moved == 0 {
@@ -562,7 +562,8 @@ pub fn write_tuned_scenario(
     }
     hsv_scenario::file::apply_overrides(&mut doc, &record.base_overrides)
         .map_err(|m| toml_err(out, m))?;
-    for (key, x) in best {
+    let assigned = assignments(&doc, best, &record.space).map_err(|m| toml_err(out, m))?;
+    for (key, x) in &assigned {
         let value = match lookup(&doc, key) {
             Some(toml::Value::Integer(_)) => toml::Value::Integer(x.round() as i64),
             _ => toml::Value::Float(*x),
@@ -572,7 +573,7 @@ pub fn write_tuned_scenario(
     let body = toml::to_string(&doc).map_err(|e| toml_err(out, e.to_string()))?;
     let contents = format!(
         "{}{}{body}",
-        header(original, out, best, record),
+        header(original, out, best, &assigned, record),
         original_comments(&text)
     );
 
@@ -706,7 +707,34 @@ fn original_comments(text: &str) -> String {
     s
 }
 
-fn header(original: &Path, out: &Path, best: &[(String, f64)], record: &TuneRecord) -> String {
+/// The scenario keys and values of the dimensions' values `best` (a brace group expanded; a
+/// `:scale` dimension times the number at each key of `doc`), in order.
+pub fn assignments(
+    doc: &toml::Table,
+    best: &[(String, f64)],
+    space: &[ParamSpec],
+) -> std::result::Result<Vec<(String, f64)>, String> {
+    let mut out = Vec::new();
+    for (key, x) in best {
+        let dim = space
+            .iter()
+            .find(|p| &p.key == key)
+            .map_or_else(|| Dim::new(key, false), ParamSpec::dim);
+        let bases = scale_bases(doc, &dim)?;
+        for (t, base) in dim.targets.iter().zip(bases) {
+            out.push((t.clone(), if dim.scale { base * x } else { *x }));
+        }
+    }
+    Ok(out)
+}
+
+fn header(
+    original: &Path,
+    out: &Path,
+    best: &[(String, f64)],
+    assigned: &[(String, f64)],
+    record: &TuneRecord,
+) -> String {
     let b = record.best();
     let mut h = String::new();
     let mut line = |s: String| {
@@ -773,6 +801,12 @@ fn header(original: &Path, out: &Path, best: &[(String, f64)], record: &TuneReco
     line("Tuned values:".into());
     for (k, x) in best {
         line(format!("  {k} = {x}"));
+    }
+    if assigned.len() != best.len() || assigned.iter().zip(best).any(|(a, b)| a.0 != b.0) {
+        line("Written at the scenario keys (brace groups expanded, :scale factors applied):".into());
+        for (k, x) in assigned {
+            line(format!("  {k} = {x}"));
+        }
     }
     let csv = search_csv_path(out);
     let csv_name = csv.file_name().map_or_else(

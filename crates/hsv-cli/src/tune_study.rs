@@ -1,0 +1,397 @@
+//! `hsv tune-study MANIFEST [--out DIR] [--results docs/results.md] [--figures docs/figures]`: the
+//! tuning procedure of `docs/tuning.md` §10 ([`hsv_tune::procedure`]), then its tables, its
+//! Mann–Whitney verdicts ([`hsv_tune::stats`]) and its Pareto figures (tracking error against input
+//! rate, every candidate) into a section of docs/results.md that `hsv report` keeps (issue 16).
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use hsv_report::{Figure, Panel, Series, render};
+use hsv_tune::procedure::{MethodResult, StudyOptions, StudyRecord, pareto_front, run_study};
+use hsv_tune::stats::{mann_whitney, quantile};
+
+use crate::report::{TUNING, write_section};
+
+/// Arguments of `hsv tune-study`.
+#[derive(Args)]
+pub struct TuneStudyArgs {
+    /// The study manifest (e.g. scenarios/tuning.toml).
+    manifest: PathBuf,
+    /// Output folder (search records, tuned scenarios, study.json).
+    #[arg(long, default_value = "results/tune-study")]
+    out: PathBuf,
+    /// Threads (default: available parallelism); the result does not depend on it.
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Only these methods (ids; repeatable); the other methods' results of an earlier run in --out
+    /// are kept.
+    #[arg(long)]
+    only: Vec<String>,
+    /// Write the tables into this results file, between the tuning markers (docs/results.md).
+    #[arg(long)]
+    results: Option<PathBuf>,
+    /// Folder of the Pareto figures (default: `figures` beside --results, else the output folder).
+    #[arg(long)]
+    figures: Option<PathBuf>,
+    /// Redraw the tables and figures from an existing study.json in --out, without running.
+    #[arg(long)]
+    from_record: bool,
+}
+
+/// A claim "A beats B" needs a two-sided Mann–Whitney p below this.
+pub const SIGNIFICANCE: f64 = 0.05;
+
+/// `hsv tune-study`.
+pub fn tune_study_cmd(a: TuneStudyArgs) -> Result<ExitCode> {
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+    let started = std::time::Instant::now();
+    let record: StudyRecord = if a.from_record {
+        let p = a.out.join("study.json");
+        let text = std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
+        from_json(&text).with_context(|| format!("reading {}", p.display()))?
+    } else {
+        run_study(
+            &a.manifest,
+            &StudyOptions {
+                out: a.out.clone(),
+                jobs,
+                progress: hsv_tune::study::stderr_is_terminal(),
+                log: true,
+                only: a.only.clone(),
+            },
+        )
+        .with_context(|| format!("running the study {}", a.manifest.display()))?
+    };
+    println!(
+        "study {}: {} method(s), {} seed(s) of {} candidates, in {:.1} s",
+        a.manifest.display(),
+        record.methods.len(),
+        record.seeds.len(),
+        record.budget,
+        started.elapsed().as_secs_f64()
+    );
+    let figures = a.figures.clone().unwrap_or_else(|| match &a.results {
+        Some(r) => r.parent().unwrap_or(Path::new(".")).join("figures"),
+        None => a.out.clone(),
+    });
+    let figs = pareto_figures(&record, &figures)?;
+    let rel = a
+        .results
+        .as_ref()
+        .and_then(|r| r.parent())
+        .map_or_else(|| figures.clone(), |d| relative(&figures, d));
+    let command = format!(
+        "hsv tune-study {} --out {} --results {}",
+        a.manifest.display(),
+        a.out.display(),
+        a.results
+            .as_ref()
+            .map_or_else(|| "FILE".into(), |r| r.display().to_string())
+    );
+    let text = section(&record, &figs, &rel, &command);
+    print!("{}", summary_lines(&record));
+    if let Some(r) = &a.results {
+        write_section(r, TUNING, &text)?;
+        println!("results section  {}", r.display());
+    }
+    let md = a.out.join("study.md");
+    hsv_scenario::output::write_atomic(&md, |w| w.write_all(text.as_bytes()))
+        .with_context(|| format!("writing {}", md.display()))?;
+    println!("study record     {}", a.out.join("study.json").display());
+    println!("tables           {}", md.display());
+    for f in &figs {
+        println!("figure           {}", figures.join(format!("{f}.png")).display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A study record read back from study.json (the fields the tables use).
+fn from_json(text: &str) -> Result<StudyRecord> {
+    Ok(serde_json::from_str(text)?)
+}
+
+fn relative(target: &Path, from: &Path) -> PathBuf {
+    target
+        .strip_prefix(from)
+        .map_or_else(|_| target.to_path_buf(), Path::to_path_buf)
+}
+
+/// The flights of `m` on case `ci`: (cost, metrics) per seed.
+fn costs(m: &MethodResult, ci: usize) -> Vec<f64> {
+    m.seeds.iter().map(|s| s.flights[ci].cost).collect()
+}
+
+fn median_of(m: &MethodResult, ci: usize, f: impl Fn(&hsv_tune::MetricsSummary) -> f64) -> f64 {
+    let v: Vec<f64> = m
+        .seeds
+        .iter()
+        .filter(|s| s.flights[ci].termination == "completed")
+        .filter_map(|s| s.flights[ci].metrics.as_ref().map(&f))
+        .collect();
+    quantile(&v, 0.5)
+}
+
+fn fmt_cost(x: f64) -> String {
+    if x >= 1e6 {
+        "fails".into()
+    } else {
+        format!("{x:.3}")
+    }
+}
+
+fn fmt_g(x: f64) -> String {
+    if !x.is_finite() {
+        "–".into()
+    } else if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e4) {
+        format!("{x:.3e}")
+    } else {
+        format!("{x:.4}")
+    }
+}
+
+/// One line per method and case on stdout.
+fn summary_lines(r: &StudyRecord) -> String {
+    let mut s = String::new();
+    for (ci, c) in r.cases.iter().enumerate() {
+        for m in &r.methods {
+            let j = costs(m, ci);
+            let _ = writeln!(
+                s,
+                "{:8} {:28} J median {} [{} – {}]",
+                c.id,
+                m.label,
+                fmt_cost(quantile(&j, 0.5)),
+                fmt_cost(quantile(&j, 0.0)),
+                fmt_cost(quantile(&j, 1.0))
+            );
+        }
+    }
+    s
+}
+
+/// The results section: per case the spread table and the verdict, the boxes and edges, the figures.
+fn section(r: &StudyRecord, figs: &[String], fig_dir: &Path, command: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "{}", TUNING.begin);
+    let _ = writeln!(
+        s,
+        "## The method comparison: tuning spread, ranking and Pareto fronts (beyond the paper)\n"
+    );
+    let seeds: Vec<String> = r.seeds.iter().map(ToString::to_string).collect();
+    let _ = writeln!(
+        s,
+        "Written by `{command}` (docs/tuning.md §10). Every method was tuned on its case by the same \
+procedure: {n} Latin hypercubes of **{b} candidates** (seeds {seeds}), the first seed's box widened \
+until no best value sat on an edge, the others searching that box; cost `{cost}`: {def}. Each \
+seed's best was then flown on every case, so each cell below is a distribution over {n} \
+independently tuned configurations of the method, not one run. J of a flight that does not \
+complete is ≥ 10⁶ (\"fails\"); medians are over all seeds, the metric medians over the completed \
+flights. **p** is the two-sided Mann–Whitney p of the method's J against the case's first method \
+(exact without ties); a difference is called a win only when p < {sig} and the medians differ in \
+the same direction, otherwise a tie.\n",
+        n = r.seeds.len(),
+        b = r.budget,
+        seeds = seeds.join(", "),
+        cost = r.cost,
+        def = r.cost_definition,
+        sig = SIGNIFICANCE,
+    );
+    for (ci, c) in r.cases.iter().enumerate() {
+        let _ = writeln!(s, "### {}\n", c.title);
+        let mut order: Vec<&MethodResult> = r.methods.iter().collect();
+        order.sort_by(|a, b| {
+            quantile(&costs(a, ci), 0.5)
+                .total_cmp(&quantile(&costs(b, ci), 0.5))
+                .then(a.id.cmp(&b.id))
+        });
+        let first = order[0];
+        let _ = writeln!(
+            s,
+            "| rank | method | tuned on | completed | J median | J min – max | RMSE e_V [ft/s] | RMSE e_h [ft] | RMS δė [°/s] | RMS φ̇ [1/s] | p vs first |\n|---|---|---|---|---|---|---|---|---|---|---|"
+        );
+        for (k, m) in order.iter().enumerate() {
+            let j = costs(m, ci);
+            let done = m
+                .seeds
+                .iter()
+                .filter(|x| x.flights[ci].termination == "completed")
+                .count();
+            let p = if k == 0 {
+                "–".to_string()
+            } else {
+                mann_whitney(&j, &costs(first, ci)).map_or("–".into(), |t| format!("{:.3}", t.p))
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {}/{} | {} | {} – {} | {} | {} | {} | {} | {} |",
+                k + 1,
+                m.label,
+                m.tuned_on,
+                done,
+                m.seeds.len(),
+                fmt_cost(quantile(&j, 0.5)),
+                fmt_cost(quantile(&j, 0.0)),
+                fmt_cost(quantile(&j, 1.0)),
+                fmt_g(median_of(m, ci, |x| x.rmse_e_v_ft_s)),
+                fmt_g(median_of(m, ci, |x| x.rmse_e_h_ft)),
+                fmt_g(median_of(m, ci, |x| x.rms_delta_e_rate_deg_s)),
+                fmt_g(median_of(m, ci, |x| x.rms_phi_rate_per_s)),
+                p
+            );
+        }
+        let _ = writeln!(s, "\n{}\n", verdict(&order, ci));
+    }
+    let _ = writeln!(s, "### Pareto fronts: tracking against input rate\n");
+    let _ = writeln!(
+        s,
+        "Every candidate of every seed's search that completed, flown on each case: RMSE e_h against \
+RMS δe rate, both on log scales; each method's non-dominated candidates are joined (its front). \
+A front further down and left buys the same altitude accuracy with a smoother elevator.\n"
+    );
+    for f in figs {
+        let _ = writeln!(s, "![{f}]({}/{f}.png)\n", fig_dir.display());
+    }
+    let _ = writeln!(s, "### Boxes and edges\n");
+    let _ = writeln!(
+        s,
+        "| method | tuned on | dimensions | box widened (first seed) | seeds whose best is on an edge | best seed |\n|---|---|---|---|---|---|"
+    );
+    for m in &r.methods {
+        let changed: Vec<String> = m
+            .initial_box
+            .iter()
+            .zip(&m.final_box)
+            .filter(|(a, b)| a != b)
+            .map(|(a, b)| format!("`{a}` → `{b}`"))
+            .collect();
+        let on_edge: Vec<String> = m
+            .seeds
+            .iter()
+            .filter(|x| !x.edges.is_empty())
+            .map(|x| format!("{}: {}", x.seed, x.edges.join(", ")))
+            .collect();
+        let stop = m
+            .widening
+            .iter()
+            .find_map(|l| l.trim().strip_prefix("stopped: "))
+            .unwrap_or("no widening");
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} ({}) | {} | {} |",
+            m.label,
+            m.tuned_on,
+            m.final_box.len(),
+            if changed.is_empty() {
+                "not widened".to_string()
+            } else {
+                changed.join("; ")
+            },
+            stop,
+            if on_edge.is_empty() {
+                "none".to_string()
+            } else {
+                on_edge.join("; ")
+            },
+            m.best_seed
+        );
+    }
+    let _ = writeln!(s, "\n{}", TUNING.end);
+    s
+}
+
+/// The verdict paragraph of one case: the first method against each other, by the test.
+fn verdict(order: &[&MethodResult], ci: usize) -> String {
+    let first = order[0];
+    let fj = costs(first, ci);
+    let mut beats = Vec::new();
+    let mut ties = Vec::new();
+    for m in &order[1..] {
+        let j = costs(m, ci);
+        match mann_whitney(&fj, &j) {
+            Some(t) if t.p < SIGNIFICANCE && quantile(&fj, 0.5) < quantile(&j, 0.5) => {
+                beats.push(format!("{} (p = {:.3})", m.label, t.p));
+            }
+            Some(t) => ties.push(format!("{} (p = {:.2})", m.label, t.p)),
+            None => {}
+        }
+    }
+    let mut s = format!(
+        "**Verdict.** {} has the lowest median J ({}).",
+        first.label,
+        fmt_cost(quantile(&fj, 0.5))
+    );
+    if !beats.is_empty() {
+        let _ = write!(s, " It beats {} beyond the spread.", beats.join(", "));
+    }
+    if !ties.is_empty() {
+        let _ = write!(
+            s,
+            " Against {} the difference is inside the spread: a tie.",
+            ties.join(", ")
+        );
+    }
+    s
+}
+
+/// One figure per case, one panel per method group: log₁₀ RMSE e_h against log₁₀ RMS δė, every
+/// completed candidate as a dot, each method's front as a line. Returns the figure stems.
+fn pareto_figures(r: &StudyRecord, dir: &Path) -> Result<Vec<String>> {
+    let mut groups: Vec<&str> = Vec::new();
+    for m in &r.methods {
+        if !groups.contains(&m.group.as_str()) {
+            groups.push(&m.group);
+        }
+    }
+    let mut stems = Vec::new();
+    for c in &r.cases {
+        if !r.methods.iter().any(|m| m.pareto.contains_key(&c.id)) {
+            continue;
+        }
+        let mut fig = Figure::new(
+            format!("{}: altitude tracking against elevator rate, every completed candidate", c.title),
+            1,
+        );
+        for g in &groups {
+            let mut panel = Panel::new(
+                format!("{g}"),
+                "log₁₀ RMS δe rate [°/s]",
+                "log₁₀ RMSE e_h [ft]",
+            );
+            let members: Vec<&MethodResult> = r
+                .methods
+                .iter()
+                .filter(|m| &m.group == g && m.pareto.contains_key(&c.id))
+                .collect();
+            for m in &members {
+                let pts = &m.pareto[&c.id];
+                let x: Vec<f64> = pts.iter().map(|p| p.rms_delta_e_rate_deg_s.log10()).collect();
+                let y: Vec<f64> = pts.iter().map(|p| p.rmse_e_h_ft.log10()).collect();
+                panel = panel.with_series(Series::new(m.label.clone(), x, y).as_markers());
+            }
+            for (i, m) in members.iter().enumerate() {
+                let pts = &m.pareto[&c.id];
+                let xy: Vec<(f64, f64)> = pts
+                    .iter()
+                    .map(|p| (p.rms_delta_e_rate_deg_s, p.rmse_e_h_ft))
+                    .collect();
+                let front = pareto_front(&xy);
+                let x = front.iter().map(|&k| xy[k].0.log10()).collect();
+                let y = front.iter().map(|&k| xy[k].1.log10()).collect();
+                panel = panel.with_series(Series::new("", x, y).colored_as(i).drawn_on_top());
+            }
+            if !members.is_empty() {
+                fig = fig.with_panel(panel);
+            }
+        }
+        let stem = format!("pareto-{}", c.id);
+        render(&fig, &dir.join(&stem)).with_context(|| format!("drawing {stem}"))?;
+        stems.push(stem);
+    }
+    Ok(stems)
+}

@@ -1,0 +1,648 @@
+//! The tuning procedure of `docs/tuning.md` §10 as one reproducible study (`hsv tune-study
+//! MANIFEST`): every method tuned by the same searches, from several seeds, and every seed's result
+//! flown on every case, so that a ranking can be stated with its spread (issue 16).
+//!
+//! A manifest (`scenarios/tuning.toml`) names
+//! - the **cases** (id, scenario): the plant, references and perturbations;
+//! - the **methods**: the case a method is tuned on (`tuned-on`), where its control tables come
+//!   from (`control`: a scenario whose `[controller]` and `[observer]` tables replace the case's;
+//!   the case's own when absent), `--set` overrides, and the search box (`params`, the `hsv tune
+//!   --param` syntax, brace groups and `:scale` included);
+//! - the procedure: `seeds`, `budget`, `method` (lhs), `cost` (smooth), `widen`, `max-widenings`,
+//!   `pareto`.
+//!
+//! Per method:
+//! 1. **Box.** With `widen = true` the first seed's search is [`tune_widening`]: its edges move out
+//!    until no best value sits on one, a physical limit holds them, or `max-widenings` is reached.
+//!    Its last box is the method's box.
+//! 2. **Seeds.** Every further seed is one [`tune_with`] search of `budget` candidates in that box
+//!    (the first seed's last round is its search in that box, so it is not repeated).
+//! 3. **Flights.** Each seed's best candidate is flown on every case (its control tables put into
+//!    the case's scenario: [`compose`]); on the case it was tuned on its search run is that flight.
+//!    With `pareto = true` every candidate that completed its search run is flown on the other cases
+//!    too, for the tracking-against-smoothness figures.
+//!
+//! Everything is a fixed function of the manifest, the scenarios and the code: the candidates are
+//! drawn before any run and the result does not depend on the number of threads.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::cost::{CostKind, MetricsSummary};
+use crate::error::{Result, TuneError};
+use crate::sample::SearchMethod;
+use crate::space::ParamSpec;
+use crate::study::{Evaluation, Study};
+use crate::tune::{TuneOptions, TuneRecord, tune_widening, tune_with, write_tuned_scenario};
+use crate::write::write_atomic;
+
+/// The tables of a scenario that say how it is controlled; [`compose`] moves these.
+pub const CONTROL_TABLES: [&str; 2] = ["controller", "observer"];
+
+/// A case of a manifest.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct CaseEntry {
+    /// Short id (`case1`).
+    pub id: String,
+    /// Title for tables.
+    pub title: String,
+    /// The case's scenario (relative to the manifest).
+    pub scenario: PathBuf,
+}
+
+/// A method of a manifest.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct MethodEntry {
+    /// Short id (`tsmc-sign`), also the output folder's name.
+    pub id: String,
+    /// Label for tables and legends.
+    pub label: String,
+    /// The case it is tuned on (an id of `cases`).
+    pub tuned_on: String,
+    /// A scenario whose control tables replace the case's (relative to the manifest).
+    #[serde(default)]
+    pub control: Option<PathBuf>,
+    /// `--set` overrides every run of the method gets (after the control tables).
+    #[serde(default)]
+    pub set: Vec<String>,
+    /// The search box, `hsv tune --param` syntax.
+    pub params: Vec<String>,
+    /// Which figure the method is drawn in (methods of one group share a Pareto figure).
+    #[serde(default = "default_group")]
+    pub group: String,
+}
+
+fn default_group() -> String {
+    "controllers".into()
+}
+
+/// A tuning-study manifest (module docs).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct Manifest {
+    /// One search per seed and method.
+    pub seeds: Vec<u64>,
+    /// Candidates per search.
+    pub budget: usize,
+    /// `lhs` or `random`.
+    #[serde(default = "default_method")]
+    pub method: String,
+    /// `smooth` or `tracking`.
+    #[serde(default = "default_cost")]
+    pub cost: String,
+    /// Widen the first seed's box until no best value sits on an edge.
+    #[serde(default = "yes")]
+    pub widen: bool,
+    /// At most this many widenings.
+    #[serde(default = "default_widenings")]
+    pub max_widenings: usize,
+    /// Fly completed candidates on the other cases too (the Pareto figures).
+    #[serde(default)]
+    pub pareto: bool,
+    /// With `pareto`: per seed, at most this many completed candidates, lowest J on the tuning case
+    /// first, are flown on the other cases (0: all of them).
+    #[serde(default)]
+    pub pareto_per_seed: usize,
+    /// The cases.
+    pub cases: Vec<CaseEntry>,
+    /// The methods.
+    pub methods: Vec<MethodEntry>,
+}
+
+fn default_method() -> String {
+    "lhs".into()
+}
+fn default_cost() -> String {
+    "smooth".into()
+}
+fn yes() -> bool {
+    true
+}
+fn default_widenings() -> usize {
+    crate::tune::MAX_WIDENINGS
+}
+
+impl Manifest {
+    /// Reads and checks a manifest: known ids, a parsable box, at least one seed, distinct ids.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| TuneError::io(path, e))?;
+        let m: Manifest = toml::from_str(&text).map_err(|e| TuneError::Toml {
+            path: path.to_path_buf(),
+            message: e.to_string().trim().to_string(),
+        })?;
+        let bad = |msg: String| TuneError::Study(format!("{}: {msg}", path.display()));
+        if m.seeds.is_empty() {
+            return Err(bad("`seeds` is empty: give at least one".into()));
+        }
+        if m.budget == 0 {
+            return Err(bad("`budget` must be at least 1".into()));
+        }
+        m.search_method().map_err(&bad)?;
+        m.cost_kind().map_err(&bad)?;
+        let mut ids = std::collections::BTreeSet::new();
+        for c in &m.cases {
+            if !ids.insert(c.id.as_str()) {
+                return Err(bad(format!("case id `{}` appears twice", c.id)));
+            }
+        }
+        let mut mids = std::collections::BTreeSet::new();
+        for me in &m.methods {
+            if !mids.insert(me.id.as_str()) {
+                return Err(bad(format!("method id `{}` appears twice", me.id)));
+            }
+            if !ids.contains(me.tuned_on.as_str()) {
+                return Err(bad(format!(
+                    "method `{}`: tuned-on = `{}` is not a case id (cases: {})",
+                    me.id,
+                    me.tuned_on,
+                    m.cases
+                        .iter()
+                        .map(|c| c.id.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
+            }
+            if me.params.is_empty() {
+                return Err(bad(format!("method `{}` has an empty search box", me.id)));
+            }
+            for p in &me.params {
+                ParamSpec::parse(p)
+                    .map_err(|e| bad(format!("method `{}`: {e}", me.id)))?;
+            }
+        }
+        Ok(m)
+    }
+
+    /// The search method.
+    pub fn search_method(&self) -> std::result::Result<SearchMethod, String> {
+        match self.method.as_str() {
+            "lhs" => Ok(SearchMethod::LatinHypercube),
+            "random" => Ok(SearchMethod::Random),
+            o => Err(format!("method = `{o}`: expected `lhs` or `random`")),
+        }
+    }
+
+    /// The cost.
+    pub fn cost_kind(&self) -> std::result::Result<CostKind, String> {
+        match self.cost.as_str() {
+            "smooth" => Ok(CostKind::Smooth),
+            "tracking" => Ok(CostKind::Tracking),
+            o => Err(format!("cost = `{o}`: expected `smooth` or `tracking`")),
+        }
+    }
+}
+
+/// The text of `case` with the control tables ([`CONTROL_TABLES`]) of `control` in place of its own
+/// (a table `control` lacks is removed), and the vehicle path made absolute so that the text loads
+/// from any folder. `control = None` keeps the case's own tables.
+pub fn compose(case: &Path, control: Option<&Path>) -> Result<String> {
+    let read = |p: &Path| -> Result<toml::Table> {
+        let text = std::fs::read_to_string(p).map_err(|e| TuneError::io(p, e))?;
+        toml::from_str(&text).map_err(|e| TuneError::Toml {
+            path: p.to_path_buf(),
+            message: e.message().trim().to_string(),
+        })
+    };
+    let mut doc = read(case)?;
+    if let Some(c) = control {
+        let from = read(c)?;
+        for t in CONTROL_TABLES {
+            match from.get(t) {
+                Some(v) => {
+                    doc.insert(t.to_string(), v.clone());
+                }
+                None => {
+                    doc.remove(t);
+                }
+            }
+        }
+    }
+    if let Some(toml::Value::String(v)) = doc.get("vehicle") {
+        let dir = case.parent().unwrap_or(Path::new("."));
+        let vehicle = dir.join(v);
+        let vehicle = vehicle
+            .canonicalize()
+            .map_err(|e| TuneError::io(&vehicle, e))?;
+        doc.insert(
+            "vehicle".into(),
+            toml::Value::String(vehicle.to_string_lossy().into_owned()),
+        );
+    }
+    toml::to_string(&doc).map_err(|e| TuneError::Toml {
+        path: case.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
+/// One flight of a tuned configuration on a case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Flight {
+    /// The case id.
+    pub case: String,
+    /// The cost J of the flight (same weights as the search).
+    pub cost: f64,
+    /// Termination kind (`completed`, `envelope`, …).
+    pub termination: String,
+    /// Its metrics (`None` when it never ran).
+    pub metrics: Option<MetricsSummary>,
+}
+
+impl Flight {
+    fn of(case: &str, e: &Evaluation) -> Self {
+        Flight {
+            case: case.to_string(),
+            cost: e.cost.total,
+            termination: e.outcome.termination.clone(),
+            metrics: e.outcome.metrics,
+        }
+    }
+}
+
+/// One seed's search of a method.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedResult {
+    /// The seed.
+    pub seed: u64,
+    /// Index of its best candidate.
+    pub best_index: usize,
+    /// Its best cost on the tuning case.
+    pub best_cost: f64,
+    /// Candidates that completed the tuning case.
+    pub completed: usize,
+    /// The best values, per box dimension.
+    pub values: Vec<(String, f64)>,
+    /// The best values within 2 % of an edge (`key (low|high)`).
+    pub edges: Vec<String>,
+    /// The best candidate flown on every case, in the manifest's case order.
+    pub flights: Vec<Flight>,
+}
+
+/// One candidate's point in a Pareto figure.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ParetoPoint {
+    /// Seed of its search.
+    pub seed: u64,
+    /// Candidate index.
+    pub index: usize,
+    /// RMSE e_h \[ft\].
+    pub rmse_e_h_ft: f64,
+    /// RMSE e_V \[ft/s\].
+    pub rmse_e_v_ft_s: f64,
+    /// RMS δe rate \[deg/s\].
+    pub rms_delta_e_rate_deg_s: f64,
+    /// RMS φ rate \[1/s\].
+    pub rms_phi_rate_per_s: f64,
+    /// Its cost on the case.
+    pub cost: f64,
+}
+
+/// A method's whole result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MethodResult {
+    /// Manifest id.
+    pub id: String,
+    /// Label.
+    pub label: String,
+    /// Figure group.
+    pub group: String,
+    /// The case it was tuned on.
+    pub tuned_on: String,
+    /// The box as given.
+    pub initial_box: Vec<String>,
+    /// The box every seed searched (after widening).
+    pub final_box: Vec<String>,
+    /// The widening lines of the first seed ([`crate::edge_report`]).
+    pub widening: Vec<String>,
+    /// Per seed, in manifest order.
+    pub seeds: Vec<SeedResult>,
+    /// The seed whose best has the lowest cost on the tuning case.
+    pub best_seed: u64,
+    /// The tuned scenario of that best (relative to the output folder).
+    pub tuned_scenario: PathBuf,
+    /// Per case id: every completed candidate's point (empty without `pareto`, except the tuning
+    /// case, which always has its candidates).
+    pub pareto: BTreeMap<String, Vec<ParetoPoint>>,
+}
+
+/// The record of a study (`study.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyRecord {
+    /// The manifest file.
+    pub manifest: PathBuf,
+    /// The manifest's procedure and cases.
+    pub seeds: Vec<u64>,
+    /// Candidates per search.
+    pub budget: usize,
+    /// Search method.
+    pub method: String,
+    /// The cost's name.
+    pub cost: String,
+    /// The cost's definition line.
+    pub cost_definition: String,
+    /// The cases, in order.
+    pub cases: Vec<CaseEntry>,
+    /// The methods that ran, in manifest order.
+    pub methods: Vec<MethodResult>,
+}
+
+/// How to run a study.
+#[derive(Debug, Clone)]
+pub struct StudyOptions {
+    /// Output folder.
+    pub out: PathBuf,
+    /// Threads.
+    pub jobs: usize,
+    /// Progress bars.
+    pub progress: bool,
+    /// A line on stderr after each search and before each batch of flights.
+    pub log: bool,
+    /// Only these method ids (all when empty).
+    pub only: Vec<String>,
+}
+
+/// Runs the study of the manifest at `path` (module docs) and writes, under `options.out`:
+/// `<method>/seed<k>.search.csv` (and the first seed's widening rounds), `<method>/<method>.tuned.toml`
+/// (the best over the seeds, with its search record in the header), the composed scenarios
+/// `<method>/on-<case>.toml`, and `study.json`. With `options.only`, the other methods' results of
+/// an earlier `study.json` in the folder are kept (in manifest order).
+pub fn run_study(path: &Path, options: &StudyOptions) -> Result<StudyRecord> {
+    let m = Manifest::load(path)?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let method = m.search_method().map_err(TuneError::Study)?;
+    let kind = m.cost_kind().map_err(TuneError::Study)?;
+    let weights = kind.weights();
+    for id in &options.only {
+        if !m.methods.iter().any(|x| &x.id == id) {
+            return Err(TuneError::Study(format!(
+                "--only {id}: no such method in {}",
+                path.display()
+            )));
+        }
+    }
+    std::fs::create_dir_all(&options.out).map_err(|e| TuneError::io(&options.out, e))?;
+    let mut methods = Vec::new();
+    for me in &m.methods {
+        if !options.only.is_empty() && !options.only.contains(&me.id) {
+            continue;
+        }
+        let started = std::time::Instant::now();
+        let say = |what: &str| {
+            if options.log {
+                eprintln!(
+                    "[{:7.1} s] {}: {what}",
+                    started.elapsed().as_secs_f64(),
+                    me.id
+                );
+            }
+        };
+        say("searching");
+        let dir = options.out.join(&me.id);
+        std::fs::create_dir_all(&dir).map_err(|e| TuneError::io(&dir, e))?;
+        let control = me.control.as_ref().map(|c| base.join(c));
+        // the composed scenario of every case
+        let mut on_case = Vec::new();
+        for c in &m.cases {
+            let text = compose(&base.join(&c.scenario), control.as_deref())?;
+            let p = dir.join(format!("on-{}.toml", c.id));
+            write_atomic(&p, text.as_bytes())?;
+            on_case.push(p);
+        }
+        let ti = m.cases.iter().position(|c| c.id == me.tuned_on).unwrap_or(0);
+        let tuning = &on_case[ti];
+        let space: Vec<ParamSpec> = me
+            .params
+            .iter()
+            .map(|p| ParamSpec::parse(p))
+            .collect::<Result<_>>()?;
+        let opts = |seed| TuneOptions {
+            budget: m.budget,
+            seed,
+            method,
+            jobs: options.jobs,
+            weights,
+            progress: options.progress,
+        };
+        // 1. the box
+        let first = if m.widen {
+            tune_widening(tuning, &me.set, &space, &opts(m.seeds[0]), m.max_widenings)?
+        } else {
+            tune_with(tuning, &me.set, &space, &opts(m.seeds[0]))?
+        };
+        let final_space = first.space.clone();
+        let widening = crate::tune::edge_report(&first);
+        say(&format!(
+            "seed {}: best J = {:.4} after {} widening(s), {}/{} completed",
+            first.seed,
+            first.best().cost.total,
+            first.widenings.len(),
+            first.completed(),
+            first.candidates.len()
+        ));
+        // 2. the seeds
+        let mut records: Vec<TuneRecord> = vec![first];
+        for &seed in &m.seeds[1..] {
+            let r = tune_with(tuning, &me.set, &final_space, &opts(seed))?;
+            say(&format!(
+                "seed {seed}: best J = {:.4}, {}/{} completed",
+                r.best().cost.total,
+                r.completed(),
+                r.candidates.len()
+            ));
+            records.push(r);
+        }
+        for r in &records {
+            let csv = dir.join(format!("seed{}.search.csv", r.seed));
+            r.to_csv(&csv)?;
+        }
+        crate::tune::write_round_records(&dir.join(format!("seed{}.toml", m.seeds[0])), &records[0])?;
+        let best_seed_i = (0..records.len())
+            .min_by(|&a, &b| {
+                records[a]
+                    .best()
+                    .cost
+                    .total
+                    .total_cmp(&records[b].best().cost.total)
+                    .then(a.cmp(&b))
+            })
+            .unwrap_or(0);
+        let tuned = dir.join(format!("{}.tuned.toml", me.id));
+        let best_rec = &records[best_seed_i];
+        if best_rec.best().outcome.completed() {
+            write_tuned_scenario(tuning, &tuned, &best_rec.best_values(), best_rec)?;
+        }
+        // 3. flights
+        let dims = final_space.iter().map(ParamSpec::dim).collect::<Vec<_>>();
+        let mut seeds = Vec::new();
+        let mut pareto: BTreeMap<String, Vec<ParetoPoint>> = BTreeMap::new();
+        let tuning_points: Vec<ParetoPoint> = records
+            .iter()
+            .flat_map(|r| {
+                r.candidates
+                    .iter()
+                    .filter(|e| e.outcome.completed())
+                    .filter_map(move |e| point(r.seed, e))
+            })
+            .collect();
+        pareto.insert(me.tuned_on.clone(), tuning_points);
+        let mut flights_per_case: Vec<Vec<Evaluation>> = Vec::new();
+        for (ci, c) in m.cases.iter().enumerate() {
+            if ci == ti {
+                flights_per_case.push(Vec::new());
+                continue;
+            }
+            let study = Study::new(&on_case[ci], &me.set, dims.clone(), &[], weights)?;
+            let bests: Vec<Vec<f64>> = records.iter().map(|r| r.best().values.clone()).collect();
+            say(&format!("flying the {} seeds' best on {}", bests.len(), c.id));
+            flights_per_case.push(study.evaluate_all(&bests, options.jobs, false, &c.id)?);
+            if m.pareto {
+                let per_seed = if m.pareto_per_seed == 0 {
+                    usize::MAX
+                } else {
+                    m.pareto_per_seed
+                };
+                let cands: Vec<(u64, usize, Vec<f64>)> = records
+                    .iter()
+                    .flat_map(|r| {
+                        r.ranked()
+                            .into_iter()
+                            .filter(|e| e.outcome.completed())
+                            .take(per_seed)
+                            .map(move |e| (r.seed, e.index, e.values.clone()))
+                    })
+                    .collect();
+                let pts: Vec<Vec<f64>> = cands.iter().map(|x| x.2.clone()).collect();
+                say(&format!("flying {} completed candidates on {}", pts.len(), c.id));
+                let ev = study.evaluate_all(&pts, options.jobs, options.progress, &c.id)?;
+                let list = ev
+                    .iter()
+                    .zip(&cands)
+                    .filter(|(e, _)| e.outcome.completed())
+                    .filter_map(|(e, x)| point(x.0, &Evaluation { index: x.1, ..e.clone() }))
+                    .collect();
+                pareto.insert(c.id.clone(), list);
+            }
+        }
+        for (si, r) in records.iter().enumerate() {
+            let flights = m
+                .cases
+                .iter()
+                .enumerate()
+                .map(|(ci, c)| {
+                    if ci == ti {
+                        Flight::of(&c.id, r.best())
+                    } else {
+                        Flight::of(&c.id, &flights_per_case[ci][si])
+                    }
+                })
+                .collect();
+            seeds.push(SeedResult {
+                seed: r.seed,
+                best_index: r.best().index,
+                best_cost: r.best().cost.total,
+                completed: r.completed(),
+                values: r.best_values(),
+                edges: r
+                    .edges()
+                    .iter()
+                    .map(|e| format!("{} ({})", e.key, e.side.label()))
+                    .collect(),
+                flights,
+            });
+        }
+        methods.push(MethodResult {
+            id: me.id.clone(),
+            label: me.label.clone(),
+            group: me.group.clone(),
+            tuned_on: me.tuned_on.clone(),
+            initial_box: space.iter().map(ToString::to_string).collect(),
+            final_box: final_space.iter().map(ToString::to_string).collect(),
+            widening,
+            seeds,
+            best_seed: records[best_seed_i].seed,
+            tuned_scenario: PathBuf::from(&me.id).join(format!("{}.tuned.toml", me.id)),
+            pareto,
+        });
+    }
+    // a run of some methods (`only`) keeps the others' results of an earlier run
+    let json_path = options.out.join("study.json");
+    if !options.only.is_empty() {
+        if let Ok(text) = std::fs::read_to_string(&json_path) {
+            let old: StudyRecord = serde_json::from_str(&text).map_err(|e| {
+                TuneError::Study(format!("reading {}: {e}", json_path.display()))
+            })?;
+            for o in old.methods {
+                if !methods.iter().any(|x| x.id == o.id) {
+                    methods.push(o);
+                }
+            }
+        }
+        let order = |id: &str| m.methods.iter().position(|x| x.id == id).unwrap_or(usize::MAX);
+        methods.retain(|x| order(&x.id) != usize::MAX);
+        methods.sort_by_key(|x| order(&x.id));
+    }
+    let record = StudyRecord {
+        manifest: path.to_path_buf(),
+        seeds: m.seeds.clone(),
+        budget: m.budget,
+        method: m.method.clone(),
+        cost: kind.label().to_string(),
+        cost_definition: weights.describe(),
+        cases: m.cases.clone(),
+        methods,
+    };
+    let json = serde_json::to_string_pretty(&record).map_err(|e| TuneError::Study(e.to_string()))?;
+    write_atomic(&json_path, json.as_bytes())?;
+    Ok(record)
+}
+
+fn point(seed: u64, e: &Evaluation) -> Option<ParetoPoint> {
+    let m = e.outcome.metrics?;
+    Some(ParetoPoint {
+        seed,
+        index: e.index,
+        rmse_e_h_ft: m.rmse_e_h_ft,
+        rmse_e_v_ft_s: m.rmse_e_v_ft_s,
+        rms_delta_e_rate_deg_s: m.rms_delta_e_rate_deg_s,
+        rms_phi_rate_per_s: m.rms_phi_rate_per_s,
+        cost: e.cost.total,
+    })
+}
+
+/// The indices of the points of `(x, y)` not dominated by another (lower or equal in both, lower in
+/// one), sorted by x: the Pareto front of minimising both.
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..points.len())
+        .filter(|&i| points[i].0.is_finite() && points[i].1.is_finite())
+        .collect();
+    idx.sort_by(|&a, &b| {
+        points[a]
+            .0
+            .total_cmp(&points[b].0)
+            .then(points[a].1.total_cmp(&points[b].1))
+    });
+    let mut front = Vec::new();
+    let mut best_y = f64::INFINITY;
+    for i in idx {
+        if points[i].1 < best_y {
+            best_y = points[i].1;
+            front.push(i);
+        }
+    }
+    front
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_front_keeps_only_undominated_points() {
+        let p = [(1.0, 5.0), (2.0, 3.0), (3.0, 4.0), (4.0, 1.0), (2.5, 3.0), (f64::NAN, 0.0)];
+        assert_eq!(pareto_front(&p), vec![0, 1, 3]);
+        assert!(pareto_front(&[]).is_empty());
+    }
+}

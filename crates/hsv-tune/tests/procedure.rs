@@ -1,0 +1,189 @@
+//! The tuning study (`hsv tune-study`, `hsv_tune::procedure`) on a small manifest of 5 s runs: the
+//! procedure's steps, its determinism, the flights on every case, and its manifest errors.
+
+use std::path::{Path, PathBuf};
+
+use hsv_tune::procedure::{Manifest, StudyOptions, StudyRecord, compose, run_study};
+
+fn scenarios() -> PathBuf {
+    hsv_scenario::workspace_root().join("scenarios")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hsv-procedure-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Two methods (the SMPC on its own tables, the TSMC from its file), two cases, two seeds; the
+/// SMPC's T_V box sits far above its optimum so that its first seed's best is on the low edge.
+fn manifest(dir: &Path, pareto: bool) -> PathBuf {
+    let s = scenarios();
+    let text = format!(
+        r#"
+seeds = [10, 2]
+budget = 8
+widen = true
+max-widenings = 1
+pareto = {pareto}
+pareto-per-seed = 2
+
+[[cases]]
+id = "c1"
+title = "Case 1"
+scenario = "{c1}"
+
+[[cases]]
+id = "c2"
+title = "Case 1 with actuators"
+scenario = "{c2}"
+
+[[methods]]
+id = "smpc"
+label = "SMPC"
+tuned-on = "c1"
+set = ["run.t-final-s=5.0"]
+params = ["controller.smpc.v.t-s=2:2.2:log"]
+
+[[methods]]
+id = "tsmc"
+label = "TSMC"
+tuned-on = "c2"
+control = "{tsmc}"
+set = ["run.t-final-s=5.0"]
+params = ["controller.tsmc.{{v,h,gamma,alpha,q}}.eta=0.5:2:log:scale"]
+"#,
+        c1 = s.join("case1-nominal.toml").display(),
+        c2 = s.join("case1-actuators.toml").display(),
+        tsmc = s.join("case1-tsmc.toml").display(),
+    );
+    let p = dir.join("tuning.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn options(out: &Path, jobs: usize, only: &[&str]) -> StudyOptions {
+    StudyOptions {
+        out: out.to_path_buf(),
+        jobs,
+        progress: false,
+        log: false,
+        only: only.iter().map(|s| s.to_string()).collect(),
+    }
+}
+
+#[test]
+fn the_study_widens_then_searches_every_seed_and_flies_every_case() {
+    let dir = temp_dir("steps");
+    let m = manifest(&dir, true);
+    let r: StudyRecord = run_study(&m, &options(&dir.join("out"), 2, &[])).unwrap();
+    assert_eq!(r.methods.len(), 2);
+    let smpc = &r.methods[0];
+    // the low edge 2 moved out by the box span (÷1.1) once, and every seed searched that box
+    assert_eq!(smpc.initial_box, ["controller.smpc.v.t-s=2:2.2:log"]);
+    assert_ne!(smpc.final_box, smpc.initial_box);
+    assert!(smpc.widening.iter().any(|l| l.contains("stopped")));
+    assert_eq!(smpc.seeds.len(), 2);
+    for s in &smpc.seeds {
+        assert_eq!(s.flights.len(), 2);
+        assert_eq!(s.flights[0].case, "c1");
+        // the tuning case's flight is the search's own run of that candidate
+        assert_eq!(s.flights[0].cost.to_bits(), s.best_cost.to_bits());
+        assert!(s.flights[1].cost.is_finite());
+    }
+    // the other case was flown: at most 2 candidates per seed, and the tuning case has them all
+    assert!(!smpc.pareto["c2"].is_empty() && smpc.pareto["c2"].len() <= 4);
+    assert!(smpc.pareto["c1"].len() >= smpc.pareto["c2"].len());
+    // the TSMC's control tables, on Case 2 where it was tuned, and on Case 1
+    let tsmc = &r.methods[1];
+    assert_eq!(tsmc.tuned_on, "c2");
+    assert_eq!(tsmc.seeds[0].flights[1].cost.to_bits(), tsmc.seeds[0].best_cost.to_bits());
+    // the files
+    let out = dir.join("out");
+    for f in [
+        "study.json",
+        "smpc/seed10.search.csv",
+        "smpc/seed2.search.csv",
+        "smpc/seed10.round1.search.csv",
+        "smpc/smpc.tuned.toml",
+        "tsmc/on-c1.toml",
+        "tsmc/tsmc.tuned.toml",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let tuned = std::fs::read_to_string(out.join("tsmc/tsmc.tuned.toml")).unwrap();
+    assert!(tuned.contains("kind = \"tsmc\""));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_study_does_not_depend_on_threads_and_a_partial_run_keeps_the_rest() {
+    let dir = temp_dir("det");
+    let m = manifest(&dir, false);
+    run_study(&m, &options(&dir.join("a"), 1, &[])).unwrap();
+    run_study(&m, &options(&dir.join("b"), 2, &[])).unwrap();
+    let read = |p: &str| {
+        std::fs::read_to_string(dir.join(p))
+            .unwrap()
+            .replace(&dir.join("a").display().to_string(), "")
+            .replace(&dir.join("b").display().to_string(), "")
+    };
+    assert_eq!(read("a/study.json"), read("b/study.json"));
+    assert_eq!(read("a/smpc/seed2.search.csv"), read("b/smpc/seed2.search.csv"));
+    // re-running one method keeps the other's results, in manifest order
+    let r = run_study(&m, &options(&dir.join("a"), 2, &["tsmc"])).unwrap();
+    assert_eq!(
+        r.methods.iter().map(|x| x.id.as_str()).collect::<Vec<_>>(),
+        ["smpc", "tsmc"]
+    );
+    assert_eq!(read("a/study.json"), read("b/study.json"));
+    let e = run_study(&m, &options(&dir.join("a"), 2, &["nope"]))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--only nope"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn compose_puts_the_control_tables_of_one_scenario_into_another() {
+    let s = scenarios();
+    let text = compose(&s.join("case2-uncertainty.toml"), Some(&s.join("case1-tsmc.toml"))).unwrap();
+    let doc: toml::Table = toml::from_str(&text).unwrap();
+    assert_eq!(doc["controller"]["kind"].as_str(), Some("tsmc"));
+    // the case's own plant and perturbations stay
+    let case2: toml::Table =
+        toml::from_str(&std::fs::read_to_string(s.join("case2-uncertainty.toml")).unwrap()).unwrap();
+    for (k, v) in &case2 {
+        if k != "controller" && k != "observer" && k != "vehicle" {
+            assert_eq!(&doc[k], v, "{k}");
+        }
+    }
+    // observers the control scenario lacks are removed; the vehicle path loads from anywhere
+    let elm = compose(&s.join("case1-nominal-elm.toml"), Some(&s.join("case1-nominal.toml"))).unwrap();
+    let doc: toml::Table = toml::from_str(&elm).unwrap();
+    assert!(!doc.contains_key("observer"));
+    assert!(Path::new(doc["vehicle"].as_str().unwrap()).is_absolute());
+    hsv_scenario::parse_scenario(&text, &std::env::temp_dir().join("x.toml"), &[]).unwrap();
+}
+
+#[test]
+fn manifest_errors_name_the_file_and_the_field() {
+    let dir = temp_dir("bad");
+    let ok = std::fs::read_to_string(manifest(&dir, false)).unwrap();
+    for (from, to, says) in [
+        ("seeds = [10, 2]", "seeds = []", "`seeds` is empty"),
+        ("budget = 8", "budget = 0", "`budget`"),
+        ("tuned-on = \"c2\"", "tuned-on = \"c9\"", "tuned-on = `c9` is not a case id"),
+        ("widen = true", "widen = true\nwiden-twice = 1", "unknown field"),
+        ("=2:2.2:log", "=2:2.2:logg", "method `smpc`"),
+        ("id = \"tsmc\"", "id = \"smpc\"", "appears twice"),
+    ] {
+        let p = dir.join("bad.toml");
+        std::fs::write(&p, ok.replacen(from, to, 1)).unwrap();
+        let e = Manifest::load(&p).unwrap_err().to_string();
+        assert!(e.contains(says), "{to}: {e}");
+        assert!(e.contains("bad.toml"), "{e}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -20,4 +20,4 @@ pub mod tsmc;
 pub use chain::{ChannelLaw, Decoupled, LawInput, sig};
 pub use error::BaselineError;
 pub use ppc::{FUNNEL_GUARD, PerformanceFunction, PerformanceGains, PpcBsc, PpcBscParams, PpcLaw};
-pub use tsmc::{Switching, Tsmc, TsmcGains, TsmcLaw, TsmcParams};
+pub use tsmc::{LINEAR_ZONE_MAX, Switching, Tsmc, TsmcGains, TsmcLaw, TsmcParams, sig_linear_zone};

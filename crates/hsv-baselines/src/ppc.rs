@@ -22,7 +22,29 @@
 //! The remaining steps (γ, α, q) are plain backstepping, v(e) = −k e, with the virtual-command
 //! derivatives from the tracking differentiators instead of analytic derivatives (command-filtered
 //! backstepping; the cross-coupling terms of textbook backstepping are left out, as in the dynamic
-//! surface and TD-based designs for this vehicle class). No disturbance observer, no integral action.
+//! surface and TD-based designs for this vehicle class). No disturbance observer.
+//!
+//! **Integral action** (variant; keys `controller.ppc-bsc.v.ki`, `controller.ppc-bsc.h.ki`, k_i ≥ 0,
+//! default 0). Without it a constant lumped disturbance D leaves the steady error e ≈ D/k (ε̇ = 0 at
+//! k ρ ε = D), the altitude offset of Case 1. With k_i > 0 the V and h channels add the integral
+//! ζ of their error:
+//!
+//! ```text
+//! ζ̇ = e,   ζ(0) = 0 [unit of e · s]
+//! v(e) = e ρ̇/ρ − k ρ ε − k_i ζ                                           (ė = v + D)
+//! ```
+//!
+//! so that near e = 0 the channel is the PI loop ë + k ė + k_i e = Ḋ (stable for k, k_i > 0; well
+//! damped for k_i ≲ k²/4) and a constant D is rejected with zero steady error — the standard
+//! integral augmentation of a backstepping step (the integrator added to the tracking error; see
+//! Skjetne & Fossen 2004, "On integral control in backstepping: analysis of different techniques",
+//! Proc. American Control Conference, for this and the alternatives). ζ is held while the input the
+//! channel drives is clipped (φ for V, δe for h), the conditional-integration anti-windup of the
+//! TSMC's σ ([`crate::chain`]). **The integral takes no part in the funnel guarantee**: the barrier
+//! acts on e only, and −k_i ζ enters the transformed dynamics like a disturbance; a bounded ζ keeps
+//! the barrier argument valid (the barrier term grows without bound as |e| → ρ, the integral term
+//! does not), but a large k_i ζ can make the error approach the funnel boundary, and the integral can
+//! overshoot. k_i = 0 is exactly the law above (the term is not formed).
 //!
 //! **Guard** (|e| ≥ ρ): outside the funnel atanh is undefined. The argument is clamped to
 //! |ξ| ≤ 1 − [`FUNNEL_GUARD`], so ε stays finite (|ε| ≤ atanh(1 − 1e-6) ≈ 7.25) and the law keeps
@@ -67,6 +89,8 @@ pub struct PerformanceGains {
     pub k: f64,
     /// The funnel.
     pub performance: PerformanceFunction,
+    /// Integral gain k_i \[1/s²\] (≥ 0; default 0, no integral action; module docs).
+    pub ki: f64,
 }
 
 /// Parameters of the whole PPC-BSC.
@@ -75,9 +99,9 @@ pub struct PerformanceGains {
 /// gains, funnels from 5 ft/s and 20 ft down to 0.05 ft/s and 2 ft with l = 0.05 1/s.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PpcBscParams {
-    /// Velocity: k 1 1/s, ρ0 5 ft/s, ρ∞ 0.05 ft/s, l 0.05 1/s.
+    /// Velocity: k 1 1/s, ρ0 5 ft/s, ρ∞ 0.05 ft/s, l 0.05 1/s, k_i 0.
     pub v: PerformanceGains,
-    /// Altitude: k 0.2 1/s, ρ0 20 ft, ρ∞ 2 ft, l 0.05 1/s.
+    /// Altitude: k 0.2 1/s, ρ0 20 ft, ρ∞ 2 ft, l 0.05 1/s, k_i 0.
     pub h: PerformanceGains,
     /// Flight-path gain k_γ \[1/s\] (default 0.5).
     pub k_gamma: f64,
@@ -98,6 +122,7 @@ impl Default for PpcBscParams {
                 rho_inf,
                 decay,
             },
+            ki: 0.0,
         };
         PpcBscParams {
             v: perf(1.0, 5.0, 0.05, 0.05),
@@ -168,6 +193,17 @@ impl PpcBscParams {
                 )
                 .err(),
             );
+            out.extend(
+                require(
+                    non_negative(g.ki),
+                    NAME,
+                    ch,
+                    "ki",
+                    "a finite value >= 0 [1/s^2]",
+                    g.ki,
+                )
+                .err(),
+            );
         }
         for (ch, k) in [
             ("gamma", self.k_gamma),
@@ -186,6 +222,10 @@ impl PpcBscParams {
 pub struct PpcLaw {
     k: f64,
     performance: Option<PerformanceFunction>,
+    /// k_i \[1/s²\] (0 for the backstepping steps).
+    ki: f64,
+    /// ζ, the integral of e \[unit of e · s\].
+    zeta: f64,
     surface: f64,
     violations: u64,
 }
@@ -196,6 +236,8 @@ impl PpcLaw {
         PpcLaw {
             k: g.k,
             performance: Some(g.performance),
+            ki: g.ki,
+            zeta: 0.0,
             surface: f64::NAN,
             violations: 0,
         }
@@ -205,6 +247,8 @@ impl PpcLaw {
         PpcLaw {
             k,
             performance: None,
+            ki: 0.0,
+            zeta: 0.0,
             surface: f64::NAN,
             violations: 0,
         }
@@ -212,6 +256,10 @@ impl PpcLaw {
     /// Control steps at which |e| ≥ (1 − [`FUNNEL_GUARD`]) ρ (the guard acted) since the last reset.
     pub fn violations(&self) -> u64 {
         self.violations
+    }
+    /// The error integral ζ \[unit of e · s\] (stays 0 while k_i = 0).
+    pub fn integral(&self) -> f64 {
+        self.zeta
     }
 }
 
@@ -232,13 +280,24 @@ impl ChannelLaw for PpcLaw {
         let xi = xi_raw.clamp(-bound, bound);
         let eps = xi.atanh();
         self.surface = eps;
-        i.e * rho_dot / rho - self.k * rho * eps
+        let v = i.e * rho_dot / rho - self.k * rho * eps;
+        // k_i = 0: the term is not formed, so the law is the one without integral bit for bit
+        if self.ki > 0.0 {
+            v - self.ki * self.zeta
+        } else {
+            v
+        }
     }
-    fn advance(&mut self, _i: &LawInput, _clipped: bool) {}
+    fn advance(&mut self, i: &LawInput, clipped: bool) {
+        if self.ki > 0.0 && !clipped {
+            self.zeta += i.e * i.dt;
+        }
+    }
     fn surface(&self) -> f64 {
         self.surface
     }
     fn reset(&mut self) {
+        self.zeta = 0.0;
         self.surface = f64::NAN;
         self.violations = 0;
     }
@@ -278,5 +337,79 @@ impl<M: ControlModel> Decoupled<M, PpcLaw> {
             self.law(Channel::V).violations(),
             self.law(Channel::H).violations(),
         ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gains(ki: f64) -> PerformanceGains {
+        PerformanceGains {
+            k: 0.5,
+            performance: PerformanceFunction {
+                rho0: 10.0,
+                rho_inf: 1.0,
+                decay: 0.1,
+            },
+            ki,
+        }
+    }
+
+    fn input(t: f64, e: f64) -> LawInput {
+        LawInput { t, dt: 0.01, e }
+    }
+
+    #[test]
+    fn zero_integral_gain_is_the_funnel_law_bit_for_bit() {
+        let mut a = PpcLaw::funnel(gains(0.0));
+        for (k, e) in [3.0, -0.0, 0.0, -2.5, 9.9, -11.0].into_iter().enumerate() {
+            let i = input(0.01 * k as f64, e);
+            let (rho, rho_dot) = gains(0.0).performance.at(i.t);
+            let bound = 1.0 - FUNNEL_GUARD;
+            let eps = (e / rho).clamp(-bound, bound).atanh();
+            let reference = e * rho_dot / rho - 0.5 * rho * eps;
+            assert_eq!(a.rate(&i).to_bits(), reference.to_bits(), "e {e}");
+            a.advance(&i, false);
+            assert_eq!(a.integral().to_bits(), 0.0f64.to_bits());
+        }
+    }
+
+    #[test]
+    fn integral_follows_the_error_and_is_held_while_clipped() {
+        let mut with = PpcLaw::funnel(gains(0.2));
+        let mut without = PpcLaw::funnel(gains(0.0));
+        let i = input(0.0, 2.0);
+        let v0 = without.rate(&i);
+        assert_eq!(with.rate(&i).to_bits(), v0.to_bits(), "ζ(0) = 0");
+        with.advance(&i, false);
+        assert!((with.integral() - 0.02).abs() < 1e-15, "ζ = e dt");
+        with.advance(&i, true);
+        assert!((with.integral() - 0.02).abs() < 1e-15, "held while clipped");
+        // v = (law without integral) − k_i ζ
+        let v = with.rate(&i);
+        assert!((v - (v0 - 0.2 * 0.02)).abs() < 1e-15, "{v} vs {v0}");
+        with.reset();
+        assert_eq!(with.integral().to_bits(), 0.0f64.to_bits());
+    }
+
+    #[test]
+    fn integral_gain_range_is_checked() {
+        let mut p = PpcBscParams::default();
+        p.h.ki = -0.5;
+        assert_eq!(
+            p.check().unwrap_err().to_string(),
+            "ppc-bsc h.ki: expected a finite value >= 0 [1/s^2], found -0.5"
+        );
+        p.h.ki = 0.3;
+        p.v.ki = f64::NAN;
+        assert!(
+            p.check()
+                .unwrap_err()
+                .to_string()
+                .starts_with("ppc-bsc v.ki:")
+        );
+        p.v.ki = 0.0;
+        p.check().unwrap();
     }
 }

@@ -23,6 +23,25 @@
 //! control period the surface chatters (amplitude ≈ η·dt per channel, amplified down the chain):
 //! this is the chattering the paper blames for TSMC's error (paper §5, Table 4).
 //!
+//! **Linear zone** (variant; key `controller.tsmc.linear-zone`, δ ≥ 0, default 0). The local gain
+//! of sig^p, p |x|^(p−1), grows without bound as x → 0, and in discrete time (and with the lumped
+//! disturbance) that unbounded gain near e = 0 drives a limit cycle. The usual remedy, in the
+//! piecewise (continuous, "saturated") terminal surfaces of the non-singular TSM literature (see
+//! the survey of Yu, Feng & Man 2021, "Terminal sliding mode control – an overview", IEEE Open
+//! Journal of the Industrial Electronics Society 2), is a linear piece around the origin: every
+//! sig^p above is replaced by
+//!
+//! ```text
+//! sig_δ^p(x) = δ^(p−1) x        for |x| < δ
+//!            = |x|^p sign(x)    for |x| ≥ δ
+//! ```
+//!
+//! with δ in units of e/e_ref (one value for all channels, like p). sig_δ^p is odd, continuous at
+//! |x| = δ (both pieces equal δ^p sign x there), and its slope is bounded by δ^(p−1); inside the zone
+//! the surface is the linear (PI) surface of gain b δ^(p−1), outside it is the terminal one. Finite
+//! time convergence holds down to the zone, exponential convergence inside it. δ = 0 is exactly the
+//! law above (the same floating-point operations: the zone test |x| < 0 never holds).
+//!
 //! The integral σ is held while the input the channel drives is clipped (anti-windup, see
 //! [`crate::chain`]). Telemetry `s_*` is s [unit of z]. No disturbance observer: D̂ = 0.
 
@@ -30,6 +49,21 @@ use hsv_core::{ControlModel, ElevatorReference, InputLimits};
 use hsv_td::DifferentiatorParams;
 
 use crate::chain::{ChannelLaw, Decoupled, LawInput, sig};
+
+/// The largest admissible linear zone δ (in units of e/e_ref): beyond it the zone would swallow
+/// every error of the order of e_ref and the law would be a linear PI law with a tiny gain.
+pub const LINEAR_ZONE_MAX: f64 = 10.0;
+
+/// sig_δ^p(x): [`sig`] with a linear zone of half-width δ ≥ 0 (module docs): δ^(p−1) x for |x| < δ,
+/// |x|^p sign(x) otherwise. Odd, continuous, slope ≤ δ^(p−1) for 0 < p ≤ 1 and δ > 0; for δ = 0
+/// it is `sig(x, p)` bit for bit.
+pub fn sig_linear_zone(x: f64, p: f64, delta: f64) -> f64 {
+    if x.abs() < delta {
+        delta.powf(p - 1.0) * x
+    } else {
+        sig(x, p)
+    }
+}
 use crate::error::{BaselineError, non_negative, positive, require};
 
 /// How the switching term sw(s) is formed.
@@ -95,6 +129,9 @@ pub struct TsmcParams {
     pub exponent: f64,
     /// Switching function (default boundary layer).
     pub switching: Switching,
+    /// Half-width δ of the linear zone of sig^p, in units of e/e_ref (dimensionless), 0 ≤ δ ≤
+    /// [`LINEAR_ZONE_MAX`] (default 0: the plain terminal law; module docs).
+    pub linear_zone: f64,
     /// Differentiators of γ_d, α_d, q_d (default: the arctangent TD, r = 20).
     pub td: [DifferentiatorParams; 3],
 }
@@ -109,6 +146,7 @@ impl Default for TsmcParams {
             q: TsmcGains::new(0.0, 2.1, 3.3, 5e-3, 2.5e-3, 1e-2),
             exponent: 0.6,
             switching: Switching::BoundaryLayer,
+            linear_zone: 0.0,
             td: [DifferentiatorParams::default(); 3],
         }
     }
@@ -217,6 +255,18 @@ impl TsmcParams {
             )
             .err(),
         );
+        let d = self.linear_zone;
+        out.extend(
+            require(
+                non_negative(d) && d <= LINEAR_ZONE_MAX,
+                NAME,
+                "all",
+                "linear-zone",
+                "a finite value in 0 <= delta <= 10 [e/e_ref, dimensionless]",
+                d,
+            )
+            .err(),
+        );
         out.extend(crate::chain::differentiator_problems(NAME, &self.td));
         out
     }
@@ -228,26 +278,31 @@ pub struct TsmcLaw {
     gains: TsmcGains,
     exponent: f64,
     switching: Switching,
+    linear_zone: f64,
     sigma: f64,
     surface: f64,
 }
 
 impl TsmcLaw {
-    /// A channel law at rest (σ = 0).
-    pub fn new(gains: TsmcGains, exponent: f64, switching: Switching) -> Self {
+    /// A channel law at rest (σ = 0); `linear_zone` is δ of [`TsmcParams::linear_zone`].
+    pub fn new(gains: TsmcGains, exponent: f64, switching: Switching, linear_zone: f64) -> Self {
         TsmcLaw {
             gains,
             exponent,
             switching,
+            linear_zone,
             sigma: 0.0,
             surface: f64::NAN,
         }
     }
 
-    /// The surface's integrand a e + b e_ref sig^p(e/e_ref) \[z/s\].
+    /// The surface's integrand a e + b e_ref sig_δ^p(e/e_ref) \[z/s\].
     fn attractor(&self, e: f64) -> f64 {
         let g = &self.gains;
-        g.a * e + g.b * g.error_scale * sig(e / g.error_scale, self.exponent)
+        g.a * e
+            + g.b
+                * g.error_scale
+                * sig_linear_zone(e / g.error_scale, self.exponent, self.linear_zone)
     }
 
     fn switch(&self, s: f64) -> f64 {
@@ -296,7 +351,8 @@ impl<M: ControlModel> Decoupled<M, TsmcLaw> {
         limits: InputLimits,
     ) -> Result<Self, BaselineError> {
         params.check()?;
-        let law = |g: &TsmcGains| TsmcLaw::new(*g, params.exponent, params.switching);
+        let law =
+            |g: &TsmcGains| TsmcLaw::new(*g, params.exponent, params.switching, params.linear_zone);
         let p = params;
         Decoupled::from_laws(
             NAME,
@@ -312,5 +368,148 @@ impl<M: ControlModel> Decoupled<M, TsmcLaw> {
             elevator_ref,
             limits,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const P: [f64; 4] = [0.2, 0.5, 0.6, 1.0];
+    const DELTA: [f64; 4] = [1e-3, 0.1, 1.0, 10.0];
+
+    /// Relative closeness (the values compared are of order δ^p, never 0 here).
+    fn close(a: f64, b: f64, tol: f64) -> bool {
+        (a - b).abs() <= tol * a.abs().max(b.abs()).max(f64::MIN_POSITIVE)
+    }
+
+    #[test]
+    fn linear_zone_is_continuous_at_plus_and_minus_delta() {
+        for p in P {
+            for d in DELTA {
+                for x in [d, -d] {
+                    let at = sig_linear_zone(x, p, d);
+                    let inside = sig_linear_zone(x * (1.0 - 1e-12), p, d);
+                    let outside = sig_linear_zone(x * (1.0 + 1e-12), p, d);
+                    assert!(close(at, sig(x, p), 1e-14), "p {p} δ {d} x {x}");
+                    assert!(
+                        close(inside, at, 1e-9),
+                        "p {p} δ {d} x {x}: {inside} vs {at}"
+                    );
+                    assert!(
+                        close(outside, at, 1e-9),
+                        "p {p} δ {d} x {x}: {outside} vs {at}"
+                    );
+                    // the linear piece reaches the terminal one exactly at the edge
+                    assert!(close(d.powf(p - 1.0) * x, sig(x, p), 1e-14));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn linear_zone_slope_is_bounded_by_delta_to_the_p_minus_one() {
+        for p in P {
+            for d in DELTA {
+                let bound = d.powf(p - 1.0);
+                // difference quotients on a grid across the zone and well beyond it, and at the origin
+                let n = 4000;
+                let xs: Vec<f64> = (0..=n)
+                    .map(|i| -3.0 * d + 6.0 * d * f64::from(i) / f64::from(n))
+                    .collect();
+                for w in xs.windows(2) {
+                    let slope =
+                        (sig_linear_zone(w[1], p, d) - sig_linear_zone(w[0], p, d)) / (w[1] - w[0]);
+                    assert!(slope >= 0.0, "p {p} δ {d}: decreasing at {}", w[0]);
+                    assert!(
+                        slope <= bound * (1.0 + 1e-9),
+                        "p {p} δ {d}: slope {slope} > {bound} at {}",
+                        w[0]
+                    );
+                }
+                let h = 1e-12 * d;
+                let at0 = sig_linear_zone(h, p, d) / h;
+                assert!(close(at0, bound, 1e-12), "p {p} δ {d}: {at0}");
+            }
+            // without the zone the slope at the origin is unbounded (p < 1): the limit cycle's cause
+            if p < 1.0 {
+                assert!(sig(1e-12, p) / 1e-12 > 1e3);
+            }
+        }
+    }
+
+    #[test]
+    fn zero_zone_is_sig_bit_for_bit() {
+        let xs = [
+            -1e3,
+            -2.5,
+            -1e-9,
+            -f64::MIN_POSITIVE,
+            -0.0,
+            0.0,
+            5e-324,
+            1e-300,
+            0.3,
+            7.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for p in P {
+            for x in xs {
+                assert_eq!(
+                    sig_linear_zone(x, p, 0.0).to_bits(),
+                    sig(x, p).to_bits(),
+                    "x {x} p {p}"
+                );
+            }
+            assert!(sig_linear_zone(f64::NAN, p, 0.0).is_nan());
+        }
+    }
+
+    #[test]
+    fn linear_zone_is_odd_and_outside_the_zone_unchanged() {
+        for p in P {
+            for d in DELTA {
+                for k in 0..200 {
+                    let x = 3.0 * d * f64::from(k) / 200.0;
+                    let (plus, minus) = (sig_linear_zone(x, p, d), sig_linear_zone(-x, p, d));
+                    assert_eq!(plus.to_bits(), (-minus).to_bits(), "p {p} δ {d} x {x}");
+                    if x >= d {
+                        assert_eq!(plus.to_bits(), sig(x, p).to_bits());
+                    }
+                }
+            }
+        }
+        // p = 1: the zone changes nothing (δ^0 = 1)
+        for x in [-2.0, -0.5, 0.25, 3.0] {
+            assert!(close(sig_linear_zone(x, 1.0, 1.0), x, 1e-15));
+        }
+    }
+
+    #[test]
+    fn linear_zone_range_is_checked() {
+        for (d, ok) in [
+            (0.0, true),
+            (0.5, true),
+            (LINEAR_ZONE_MAX, true),
+            (-1.0, false),
+            (10.5, false),
+            (f64::NAN, false),
+            (f64::INFINITY, false),
+        ] {
+            let p = TsmcParams {
+                linear_zone: d,
+                ..TsmcParams::default()
+            };
+            assert_eq!(p.check().is_ok(), ok, "δ = {d}");
+        }
+        let p = TsmcParams {
+            linear_zone: -1.0,
+            ..TsmcParams::default()
+        };
+        assert_eq!(
+            p.check().unwrap_err().to_string(),
+            "tsmc all.linear-zone: expected a finite value in 0 <= delta <= 10 [e/e_ref, dimensionless], found -1"
+        );
     }
 }

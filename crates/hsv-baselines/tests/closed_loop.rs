@@ -224,6 +224,7 @@ fn linear_tsmc_without_switching_is_the_smpc_with_zero_weights() {
         q: gains(&smpc.q),
         exponent: 1.0,
         switching: hsv_baselines::Switching::BoundaryLayer,
+        linear_zone: 0.0,
         td: smpc.td,
     };
     let tsmc = hsv_baselines::Tsmc::new(

@@ -100,6 +100,50 @@ fn scenario_problems_are_reported_at_their_keys() {
     );
     assert!(e.contains("controller.ppc-bsc.q.k"), "{e}");
     assert!(e.contains("controller.ppc-bsc.h.rho-inf"), "{e}");
+    let e = load_err("case1-tsmc.toml", &["controller.tsmc.linear-zone=-1.0"]);
+    assert!(
+        e.contains("controller.tsmc.linear-zone")
+            && e.contains("0 <= delta <= 10")
+            && e.contains("-1"),
+        "{e}"
+    );
+    let e = load_err(
+        "case1-ppc-bsc.toml",
+        &[
+            "controller.ppc-bsc.h.ki=-0.5",
+            "controller.ppc-bsc.v.ki=inf",
+        ],
+    );
+    assert!(
+        e.contains("controller.ppc-bsc.h.ki") && e.contains(">= 0 [1/s^2], found -0.5"),
+        "{e}"
+    );
+    assert!(
+        e.contains("controller.ppc-bsc.v.ki") && e.contains("found inf"),
+        "{e}"
+    );
+}
+
+/// The variants' keys reach the parameters.
+#[test]
+fn variant_keys_are_read() {
+    let load = |file: &str, o: &str| {
+        load_scenario(
+            &workspace_root().join("scenarios").join(file),
+            &[o.to_string()],
+        )
+        .unwrap()
+    };
+    let s = load("case1-tsmc.toml", "controller.tsmc.linear-zone=0.25");
+    let p = s.controller.params::<TsmcParams>().unwrap();
+    assert!((p.linear_zone - 0.25).abs() < 1e-15);
+    let s = load("case1-ppc-bsc.toml", "controller.ppc-bsc.v.ki=0.3");
+    let p = s.controller.params::<PpcBscParams>().unwrap();
+    assert!((p.v.ki - 0.3).abs() < 1e-15);
+    assert_eq!(p.h.ki.to_bits(), 0.0f64.to_bits());
+    let s = load("case1-ppc-bsc.toml", "controller.ppc-bsc.h.ki=0.1");
+    let p = s.controller.params::<PpcBscParams>().unwrap();
+    assert!((p.h.ki - 0.1).abs() < 1e-15);
 }
 
 #[test]

@@ -23,6 +23,9 @@ pub struct TsmcFile {
     pub exponent: Option<f64>,
     /// `"boundary-layer"` (default) or `"sign"`.
     pub switching: Option<String>,
+    /// Half-width δ of the linear zone of sig^p \[e/e_ref, dimensionless\], 0 ≤ δ ≤ 10 (default 0:
+    /// none).
+    pub linear_zone: Option<f64>,
     /// Velocity channel \[ft/s\].
     pub v: TsmcChannelFile,
     /// Altitude \[ft\].
@@ -85,6 +88,8 @@ pub struct PerformanceFile {
     pub rho_inf: Option<f64>,
     /// Decay rate l \[1/s\].
     pub decay_per_s: Option<f64>,
+    /// Integral gain k_i \[1/s²\] (default 0: no integral action).
+    pub ki: Option<f64>,
 }
 
 /// A backstepping step.
@@ -140,6 +145,7 @@ fn tsmc_params(f: &TsmcFile, c: &mut Checks) -> TsmcParams {
         q: ch(&f.q, d.q),
         exponent: f.exponent.unwrap_or(d.exponent),
         switching,
+        linear_zone: f.linear_zone.unwrap_or(d.linear_zone),
         td: td_set("td", &f.td, c),
     };
     push_problems(c, p.problems());
@@ -154,6 +160,7 @@ fn ppc_bsc_params(f: &PpcBscFile, c: &mut Checks) -> PpcBscParams {
         d.performance.rho0 = g.rho0.unwrap_or(d.performance.rho0);
         d.performance.rho_inf = g.rho_inf.unwrap_or(d.performance.rho_inf);
         d.performance.decay = g.decay_per_s.unwrap_or(d.performance.decay);
+        d.ki = g.ki.unwrap_or(d.ki);
         d
     };
     let p = PpcBscParams {

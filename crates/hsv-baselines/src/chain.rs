@@ -20,10 +20,19 @@
 //! command is compared with the [`InputLimits`] and the laws are told which inputs would be clipped so they can hold their integrators (conditional-integration anti-windup); the
 //! velocity laws are told about φ, the four altitude-chain laws about δe. The command returned is
 //! the law's own (the runner saturates it and counts the saturation).
+//!
+//! **State snapshot** ([`Controller::save_state`], for the closed-loop linearisation of
+//! `hsv closed-loop`): \[the laws' integrals in channel order V, h, γ, α, q (each law says which it
+//! has: [`ChannelLaw::save_state`]), δe⁻, the three differentiators' states (3 × 3)\]. The laws may be
+//! time-varying through t (PPC-BSC's funnel ρ(t)); t is not a state. After
+//! [`Controller::load_state`] the laws' time is **frozen** at the elapsed time of the controller's
+//! last step before the first load (the time it had reached) until [`Controller::reset`], so the
+//! sampled closed loop is a time-invariant map and its linearisation is the frozen-time
+//! linearisation at that time. A run that never loads a state is not affected.
 
 use hsv_core::{
     Channel, ChannelTelemetry, Command, ControlModel, ControlTelemetry, Controller,
-    ElevatorReference, InputLimits, Measurement, Reference,
+    ElevatorReference, InputLimits, Measurement, Reference, StateNotExposed, take_state,
 };
 use hsv_td::{Differentiator, DifferentiatorParams};
 
@@ -55,6 +64,15 @@ pub trait ChannelLaw {
     fn surface(&self) -> f64;
     /// Returns internal states to their initial values.
     fn reset(&mut self);
+    /// Appends the law's continuous state (integrals that move) to `out` (default: not exposed).
+    fn save_state(&self, _out: &mut Vec<f64>) -> Result<(), StateNotExposed> {
+        Err(StateNotExposed(std::any::type_name::<Self>()))
+    }
+    /// Restores the state written by [`ChannelLaw::save_state`] from the front of `input`,
+    /// advancing it (default: not exposed).
+    fn load_state(&mut self, _input: &mut &[f64]) -> Result<(), StateNotExposed> {
+        Err(StateNotExposed(std::any::type_name::<Self>()))
+    }
 }
 
 /// The shared velocity loop and altitude chain around five channel laws (V, h, γ, α, q).
@@ -68,6 +86,10 @@ pub struct Decoupled<M, L> {
     elevator_ref0: ElevatorReference,
     limits: InputLimits,
     t0: Option<f64>,
+    /// Elapsed time of the last step \[s\] (0 before the first).
+    t_last: f64,
+    /// The laws' time \[s\] after a [`Controller::load_state`] (module docs).
+    frozen_t: Option<f64>,
     telemetry: ControlTelemetry,
 }
 
@@ -100,6 +122,8 @@ impl<M: ControlModel, L: ChannelLaw> Decoupled<M, L> {
             elevator_ref0: elevator_ref,
             limits,
             t0: None,
+            t_last: 0.0,
+            frozen_t: None,
             telemetry: ControlTelemetry::default(),
         })
     }
@@ -136,7 +160,9 @@ impl<M: ControlModel, L: ChannelLaw> Controller for Decoupled<M, L> {
 
     fn control(&mut self, dt: f64, r: &Reference, y: &Measurement) -> Command {
         let x = &y.x;
-        let t = y.t - *self.t0.get_or_insert(y.t);
+        let t0 = *self.t0.get_or_insert(y.t);
+        let t = self.frozen_t.unwrap_or(y.t - t0);
+        self.t_last = t;
         let de_ref = self.elevator_ref.value();
         let input = |e| LawInput { t, dt, e };
         let [lv, lh, lg, la, lq] = &mut self.laws;
@@ -209,7 +235,35 @@ impl<M: ControlModel, L: ChannelLaw> Controller for Decoupled<M, L> {
         }
         self.elevator_ref = self.elevator_ref0;
         self.t0 = None;
+        self.t_last = 0.0;
+        self.frozen_t = None;
         self.telemetry = ControlTelemetry::default();
+    }
+
+    /// \[law integrals (V, h, γ, α, q), δe⁻, TD states (3 × 3)\] (module docs).
+    fn save_state(&self, out: &mut Vec<f64>) -> Result<(), StateNotExposed> {
+        for l in &self.laws {
+            l.save_state(out)?;
+        }
+        out.push(self.elevator_ref.value());
+        for td in &self.td {
+            out.extend_from_slice(&td.state());
+        }
+        Ok(())
+    }
+
+    /// Restores a [`Controller::save_state`] snapshot and freezes the laws' time (module docs).
+    fn load_state(&mut self, input: &mut &[f64]) -> Result<(), StateNotExposed> {
+        for l in &mut self.laws {
+            l.load_state(input)?;
+        }
+        let v = take_state(input, 1 + 3 * self.td.len(), std::any::type_name::<Self>())?;
+        self.elevator_ref.set_value(v[0]);
+        for (td, x) in self.td.iter_mut().zip(v[1..].chunks_exact(3)) {
+            td.set_state([x[0], x[1], x[2]]);
+        }
+        self.frozen_t.get_or_insert(self.t_last);
+        Ok(())
     }
 }
 

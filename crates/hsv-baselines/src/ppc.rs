@@ -54,7 +54,9 @@
 //! Time t counts from the controller's first step (after [`hsv_core::Controller::reset`]), so the
 //! funnel starts at ρ0 whatever the scenario's clock.
 
-use hsv_core::{Channel, ControlModel, ElevatorReference, InputLimits};
+use hsv_core::{
+    Channel, ControlModel, ElevatorReference, InputLimits, StateNotExposed, take_state,
+};
 use hsv_td::DifferentiatorParams;
 
 use crate::chain::{ChannelLaw, Decoupled, LawInput};
@@ -295,6 +297,20 @@ impl ChannelLaw for PpcLaw {
     }
     fn surface(&self) -> f64 {
         self.surface
+    }
+    /// \[ζ\] \[unit of e · s\] when k_i > 0, else nothing (ζ does not move then: an exposed constant
+    /// would be a spurious eigenvalue 1 of the linearisation).
+    fn save_state(&self, out: &mut Vec<f64>) -> Result<(), StateNotExposed> {
+        if self.ki > 0.0 {
+            out.push(self.zeta);
+        }
+        Ok(())
+    }
+    fn load_state(&mut self, input: &mut &[f64]) -> Result<(), StateNotExposed> {
+        if self.ki > 0.0 {
+            self.zeta = take_state(input, 1, "PpcLaw")?[0];
+        }
+        Ok(())
     }
     fn reset(&mut self) {
         self.zeta = 0.0;

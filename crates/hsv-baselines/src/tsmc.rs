@@ -45,7 +45,7 @@
 //! The integral σ is held while the input the channel drives is clipped (anti-windup, see
 //! [`crate::chain`]). Telemetry `s_*` is s [unit of z]. No disturbance observer: D̂ = 0.
 
-use hsv_core::{ControlModel, ElevatorReference, InputLimits};
+use hsv_core::{ControlModel, ElevatorReference, InputLimits, StateNotExposed, take_state};
 use hsv_td::DifferentiatorParams;
 
 use crate::chain::{ChannelLaw, Decoupled, LawInput, sig};
@@ -336,6 +336,15 @@ impl ChannelLaw for TsmcLaw {
     fn reset(&mut self) {
         self.sigma = 0.0;
         self.surface = f64::NAN;
+    }
+    /// \[σ\] \[z·s\].
+    fn save_state(&self, out: &mut Vec<f64>) -> Result<(), StateNotExposed> {
+        out.push(self.sigma);
+        Ok(())
+    }
+    fn load_state(&mut self, input: &mut &[f64]) -> Result<(), StateNotExposed> {
+        self.sigma = take_state(input, 1, "TsmcLaw")?[0];
+        Ok(())
     }
 }
 

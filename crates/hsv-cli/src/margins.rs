@@ -30,7 +30,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use hsv_scenario::{Settings, load_scenario};
 
-use crate::report::{MARGINS, write_section};
+use crate::report::{Section, write_section};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -474,12 +474,12 @@ closed loop linearised at the start trim with the delay line in its state. Eleva
 second-order actuator with ζ = 0.7 and no rate limit. Gains multiply the applied input. Case 3 k: \
 the scale of every Case 3 disturbance term (paper: 0.5) the method survives (completes). `≥`/`≤`: \
 the search reached the end of its range. `fails at nominal` in the linear column: the linearised loop is unstable without any delay (the first-order-filter SMPC at the start trim: the 20.7 rad/s elastic pair at |μ| = 1.00008; the nonlinear loop flies in a limit cycle); `n/a`: the baselines do not expose their state to the linearisation.\n\n{}\n{}\n",
-        MARGINS.begin,
+        Section::margins().begin,
         c.after_s,
         c.e_h_ft,
         c.e_v_ft_s,
         table(ms),
-        MARGINS.end
+        Section::margins().end
     )
 }
 
@@ -597,7 +597,7 @@ pub fn margins_cmd(a: MarginsArgs) -> Result<ExitCode> {
         }
     }
     if let Some(results) = &a.results {
-        write_section(results, MARGINS, &section(&ms, &command))?;
+        write_section(results, &Section::margins(), &section(&ms, &command))?;
         println!("wrote the margins section of {}", results.display());
     }
     Ok(ExitCode::SUCCESS)
@@ -653,25 +653,37 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("results.md");
         std::fs::write(&p, "# Results\n\ntext\n").unwrap();
-        let (b, e) = (MARGINS.begin, MARGINS.end);
-        write_section(&p, MARGINS, &format!("{b}\none\n{e}\n")).unwrap();
-        write_section(&p, MARGINS, &format!("{b}\ntwo\n{e}\n")).unwrap();
+        let m = Section::margins();
+        let (b, e) = (m.begin.clone(), m.end.clone());
+        write_section(&p, &m, &format!("{b}\none\n{e}\n")).unwrap();
+        write_section(&p, &m, &format!("{b}\ntwo\n{e}\n")).unwrap();
         let t = std::fs::read_to_string(&p).unwrap();
         assert_eq!(t, format!("# Results\n\ntext\n\n{b}\ntwo\n{e}\n"));
         assert_eq!(
-            existing_section(&p, MARGINS).unwrap(),
+            existing_section(&p, &m).unwrap(),
             format!("{b}\ntwo\n{e}\n")
         );
-        // another section goes beside it and leaves it as it is
-        let (tb, te) = (crate::report::TUNING.begin, crate::report::TUNING.end);
-        write_section(&p, crate::report::TUNING, &format!("{tb}\nthree\n{te}\n")).unwrap();
+        // other sections go beside it and leave it as it is; the report keeps them all, in order
+        let t = Section::tuning(None);
+        let r = Section::tuning(Some("realistic"));
+        write_section(&p, &t, &format!("{}\nthree\n{}\n", t.begin, t.end)).unwrap();
+        write_section(&p, &r, &format!("{}\nfour\n{}\n", r.begin, r.end)).unwrap();
         assert_eq!(
-            existing_section(&p, MARGINS).unwrap(),
+            existing_section(&p, &m).unwrap(),
             format!("{b}\ntwo\n{e}\n")
         );
         assert_eq!(
-            existing_section(&p, crate::report::TUNING).unwrap(),
-            format!("{tb}\nthree\n{te}\n")
+            existing_section(&p, &t).unwrap(),
+            format!("{}\nthree\n{}\n", t.begin, t.end)
+        );
+        let all = crate::report::marked_sections(&std::fs::read_to_string(&p).unwrap());
+        assert_eq!(
+            all,
+            [
+                format!("{b}\ntwo\n{e}\n"),
+                format!("{}\nthree\n{}\n", t.begin, t.end),
+                format!("{}\nfour\n{}\n", r.begin, r.end)
+            ]
         );
         std::fs::remove_dir_all(&dir).unwrap();
     }

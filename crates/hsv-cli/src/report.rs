@@ -114,6 +114,10 @@ struct CaseFile {
     id: String,
     title: String,
     scenario: PathBuf,
+    /// `--set` overrides that make the case of its scenario (a variant without a file of its own:
+    /// actuators, a control period, noise), applied before every method's.
+    #[serde(default)]
+    set: Vec<String>,
     paper_table: Option<u32>,
     methods: Vec<String>,
     #[serde(default)]
@@ -292,7 +296,7 @@ pub(crate) fn case_methods(path: &Path, case_id: &str) -> Result<Vec<CaseMethod>
             CaseMethod {
                 label: method.label.clone(),
                 scenario: base.join(method.scenarios.get(&c.id).unwrap_or(&c.scenario)),
-                set: method.set.clone(),
+                set: [c.set.clone(), method.set.clone()].concat(),
                 control: method.control.as_ref().map(|p| base.join(p)),
             }
         })
@@ -311,7 +315,7 @@ fn jobs_of(m: &Manifest, base: &Path, quick: bool) -> Vec<Job> {
                 seed: None,
                 scenario: base.join(scenario),
                 control: method.control.as_ref().map(|p| base.join(p)),
-                set: method.set.clone(),
+                set: [c.set.clone(), method.set.clone()].concat(),
                 keep_trace: c.figure_methods.contains(id) && !c.figures.is_empty(),
             });
         }
@@ -325,7 +329,7 @@ fn jobs_of(m: &Manifest, base: &Path, quick: bool) -> Vec<Job> {
             s.seeds.len()
         };
         for &seed in &s.seeds[..n] {
-            let mut set = method.set.clone();
+            let mut set = [m.cases[ci].set.clone(), method.set.clone()].concat();
             set.push(format!("seed={seed}"));
             jobs.push(Job {
                 case: ci,
@@ -497,14 +501,13 @@ pub fn report_cmd(a: ReportArgs) -> Result<ExitCode> {
         })
         .collect();
     let json = serde_json::to_string_pretty(&records)?;
-    // the tuning-study and margins sections (`hsv tune-study … --results …`, `hsv margins
-    // --manifest … --results …`) are kept across reports
+    // the marked sections (`hsv tune-study … --results …`, `hsv margins --manifest … --results …`)
+    // are kept across reports
     let mut md = md;
-    for section in [TUNING, MARGINS] {
-        if let Some(kept) = existing_section(&a.out.join("results.md"), section) {
-            md.push('\n');
-            md.push_str(&kept);
-        }
+    let old = std::fs::read_to_string(a.out.join("results.md")).unwrap_or_default();
+    for kept in marked_sections(&old) {
+        md.push('\n');
+        md.push_str(&kept);
     }
     for (name, text) in [("results.json", &json), ("results.md", &md)] {
         let path = a.out.join(name);
@@ -720,31 +723,72 @@ fn markdown(m: &Manifest, manifest: &str, jobs: &[Job], results: &[Done], quick:
 }
 
 /// A section of docs/results.md that another command writes between two markers (replaced on
-/// each run of that command) and `hsv report` keeps.
-#[derive(Debug, Clone, Copy)]
+/// each run of that command) and `hsv report` keeps: `<!-- NAME:begin … -->` … `<!-- NAME:end -->`.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub(crate) struct Section {
     /// Begin marker.
-    pub(crate) begin: &'static str,
+    pub(crate) begin: String,
     /// End marker.
-    pub(crate) end: &'static str,
+    pub(crate) end: String,
 }
 
-/// The margins section (`hsv margins --manifest … --results …`).
-pub(crate) const MARGINS: Section = Section {
-    begin: "<!-- margins:begin (hsv margins --manifest; kept by hsv report) -->",
-    end: "<!-- margins:end -->",
-};
+impl Section {
+    fn named(name: &str, by: &str) -> Self {
+        Section {
+            begin: format!("<!-- {name}:begin ({by}; kept by hsv report) -->"),
+            end: format!("<!-- {name}:end -->"),
+        }
+    }
 
-/// The tuning-study section (`hsv tune-study … --results …`).
-pub(crate) const TUNING: Section = Section {
-    begin: "<!-- tuning:begin (hsv tune-study; kept by hsv report) -->",
-    end: "<!-- tuning:end -->",
-};
+    /// The margins section (`hsv margins --manifest … --results …`).
+    pub(crate) fn margins() -> Self {
+        Self::named("margins", "hsv margins --manifest")
+    }
+
+    /// The tuning-study section (`hsv tune-study … --results …`), one per variant.
+    pub(crate) fn tuning(variant: Option<&str>) -> Self {
+        match variant {
+            None => Self::named("tuning", "hsv tune-study"),
+            Some(v) => Self::named(
+                &format!("tuning-{v}"),
+                &format!("hsv tune-study --variant {v}"),
+            ),
+        }
+    }
+}
+
+/// Every marked section of a results text, in order of appearance (what `hsv report` keeps).
+pub(crate) fn marked_sections(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut from = 0;
+    while let Some(i) = text[from..].find("<!-- ") {
+        let start = from + i;
+        let rest = &text[start + 5..];
+        let name_end = rest.find(':').unwrap_or(0);
+        let name = &rest[..name_end];
+        let valid = !name.is_empty()
+            && name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+            && rest[name_end..].starts_with(":begin");
+        if valid {
+            let end = format!("<!-- {name}:end -->");
+            if let Some(j) = text[start..].find(&end) {
+                let stop = start + j + end.len();
+                out.push(format!("{}\n", &text[start..stop]));
+                from = stop;
+                continue;
+            }
+        }
+        from = start + 5;
+    }
+    out
+}
 
 /// Writes a section into a results file: replaces the marked section, or appends it.
-pub(crate) fn write_section(path: &Path, section: Section, text: &str) -> Result<()> {
+pub(crate) fn write_section(path: &Path, section: &Section, text: &str) -> Result<()> {
     let old = std::fs::read_to_string(path).unwrap_or_default();
-    let (begin, end) = (section.begin, section.end);
+    let (begin, end) = (section.begin.as_str(), section.end.as_str());
     let new = match (old.find(begin), old.find(end)) {
         (Some(a), Some(b)) if b > a => {
             let rest = &old[b + end.len()..];
@@ -759,10 +803,11 @@ pub(crate) fn write_section(path: &Path, section: Section, text: &str) -> Result
 }
 
 /// The marked section of a results file, if any (what `hsv report` keeps).
-pub(crate) fn existing_section(path: &Path, section: Section) -> Option<String> {
+#[cfg(test)]
+pub(crate) fn existing_section(path: &Path, section: &Section) -> Option<String> {
     let old = std::fs::read_to_string(path).ok()?;
-    let a = old.find(section.begin)?;
-    let b = old[a..].find(section.end)? + a;
+    let a = old.find(&section.begin)?;
+    let b = old[a..].find(&section.end)? + a;
     Some(format!("{}\n", &old[a..b + section.end.len()]))
 }
 

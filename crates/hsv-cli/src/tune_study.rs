@@ -14,16 +14,20 @@ use hsv_report::{Figure, Panel, Series, render};
 use hsv_tune::procedure::{MethodResult, StudyOptions, StudyRecord, pareto_front, run_study};
 use hsv_tune::stats::{mann_whitney, quantile};
 
-use crate::report::{TUNING, write_section};
+use crate::report::{Section, write_section};
 
 /// Arguments of `hsv tune-study`.
 #[derive(Args)]
 pub struct TuneStudyArgs {
     /// The study manifest (e.g. scenarios/tuning.toml).
     manifest: PathBuf,
-    /// Output folder (search records, tuned scenarios, study.json).
-    #[arg(long, default_value = "results/tune-study")]
-    out: PathBuf,
+    /// Output folder (search records, tuned scenarios, study.json; default
+    /// results/tune-study, or results/tune-study-VARIANT).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Run the manifest's variant of every case (`[variants.NAME]`, e.g. `realistic`).
+    #[arg(long)]
+    variant: Option<String>,
     /// Threads (default: available parallelism); the result does not depend on it.
     #[arg(long)]
     jobs: Option<usize>,
@@ -51,15 +55,23 @@ pub fn tune_study_cmd(a: TuneStudyArgs) -> Result<ExitCode> {
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
     let started = std::time::Instant::now();
+    let out = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from(match &a.variant {
+            None => "results/tune-study".to_string(),
+            Some(v) => format!("results/tune-study-{v}"),
+        })
+    });
     let record: StudyRecord = if a.from_record {
-        let p = a.out.join("study.json");
-        let text = std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
+        let p = out.join("study.json");
+        let text =
+            std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
         from_json(&text).with_context(|| format!("reading {}", p.display()))?
     } else {
         run_study(
             &a.manifest,
             &StudyOptions {
-                out: a.out.clone(),
+                out: out.clone(),
+                variant: a.variant.clone(),
                 jobs,
                 progress: hsv_tune::study::stderr_is_terminal(),
                 log: true,
@@ -78,7 +90,7 @@ pub fn tune_study_cmd(a: TuneStudyArgs) -> Result<ExitCode> {
     );
     let figures = a.figures.clone().unwrap_or_else(|| match &a.results {
         Some(r) => r.parent().unwrap_or(Path::new(".")).join("figures"),
-        None => a.out.clone(),
+        None => out.clone(),
     });
     let figs = pareto_figures(&record, &figures)?;
     let rel = a
@@ -87,9 +99,11 @@ pub fn tune_study_cmd(a: TuneStudyArgs) -> Result<ExitCode> {
         .and_then(|r| r.parent())
         .map_or_else(|| figures.clone(), |d| relative(&figures, d));
     let command = format!(
-        "hsv tune-study {} --out {} --results {}",
+        "hsv tune-study {}{} --results {}",
         a.manifest.display(),
-        a.out.display(),
+        a.variant
+            .as_ref()
+            .map_or_else(String::new, |v| format!(" --variant {v}")),
         a.results
             .as_ref()
             .map_or_else(|| "FILE".into(), |r| r.display().to_string())
@@ -97,16 +111,19 @@ pub fn tune_study_cmd(a: TuneStudyArgs) -> Result<ExitCode> {
     let text = section(&record, &figs, &rel, &command);
     print!("{}", summary_lines(&record));
     if let Some(r) = &a.results {
-        write_section(r, TUNING, &text)?;
+        write_section(r, &Section::tuning(record.variant.as_deref()), &text)?;
         println!("results section  {}", r.display());
     }
-    let md = a.out.join("study.md");
+    let md = out.join("study.md");
     hsv_scenario::output::write_atomic(&md, |w| w.write_all(text.as_bytes()))
         .with_context(|| format!("writing {}", md.display()))?;
-    println!("study record     {}", a.out.join("study.json").display());
+    println!("study record     {}", out.join("study.json").display());
     println!("tables           {}", md.display());
     for f in &figs {
-        println!("figure           {}", figures.join(format!("{f}.png")).display());
+        println!(
+            "figure           {}",
+            figures.join(format!("{f}.png")).display()
+        );
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -178,10 +195,14 @@ fn summary_lines(r: &StudyRecord) -> String {
 /// The results section: per case the spread table and the verdict, the boxes and edges, the figures.
 fn section(r: &StudyRecord, figs: &[String], fig_dir: &Path, command: &str) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "{}", TUNING.begin);
+    let marks = Section::tuning(r.variant.as_deref());
+    let _ = writeln!(s, "{}", marks.begin);
     let _ = writeln!(
         s,
-        "## The method comparison: tuning spread, ranking and Pareto fronts (beyond the paper)\n"
+        "## The method comparison{}: tuning spread, ranking and Pareto fronts (beyond the paper)\n",
+        r.variant
+            .as_ref()
+            .map_or_else(String::new, |v| format!(", variant `{v}`"))
     );
     let seeds: Vec<String> = r.seeds.iter().map(ToString::to_string).collect();
     let _ = writeln!(
@@ -301,7 +322,7 @@ A front further down and left buys the same altitude accuracy with a smoother el
             m.best_seed
         );
     }
-    let _ = writeln!(s, "\n{}", TUNING.end);
+    let _ = writeln!(s, "\n{}", marks.end);
     s
 }
 
@@ -354,12 +375,15 @@ fn pareto_figures(r: &StudyRecord, dir: &Path) -> Result<Vec<String>> {
             continue;
         }
         let mut fig = Figure::new(
-            format!("{}: altitude tracking against elevator rate, every completed candidate", c.title),
+            format!(
+                "{}: altitude tracking against elevator rate, every completed candidate",
+                c.title
+            ),
             1,
         );
         for g in &groups {
             let mut panel = Panel::new(
-                format!("{g}"),
+                g.to_string(),
                 "log₁₀ RMS δe rate [°/s]",
                 "log₁₀ RMSE e_h [ft]",
             );
@@ -370,7 +394,10 @@ fn pareto_figures(r: &StudyRecord, dir: &Path) -> Result<Vec<String>> {
                 .collect();
             for m in &members {
                 let pts = &m.pareto[&c.id];
-                let x: Vec<f64> = pts.iter().map(|p| p.rms_delta_e_rate_deg_s.log10()).collect();
+                let x: Vec<f64> = pts
+                    .iter()
+                    .map(|p| p.rms_delta_e_rate_deg_s.log10())
+                    .collect();
                 let y: Vec<f64> = pts.iter().map(|p| p.rmse_e_h_ft.log10()).collect();
                 panel = panel.with_series(Series::new(m.label.clone(), x, y).as_markers());
             }
@@ -389,7 +416,10 @@ fn pareto_figures(r: &StudyRecord, dir: &Path) -> Result<Vec<String>> {
                 fig = fig.with_panel(panel);
             }
         }
-        let stem = format!("pareto-{}", c.id);
+        let stem = match &r.variant {
+            None => format!("pareto-{}", c.id),
+            Some(v) => format!("pareto-{v}-{}", c.id),
+        };
         render(&fig, &dir.join(&stem)).with_context(|| format!("drawing {stem}"))?;
         stems.push(stem);
     }

@@ -589,12 +589,11 @@ fn draw_panel<DB: DrawingBackend>(
         if panel.series[i].markers {
             let s = &panel.series[i];
             let r = st.px(2.5);
-            let dots = s
-                .x
-                .iter()
-                .zip(&s.y)
-                .filter(|(x, y)| plottable(**x) && plottable(**y))
-                .map(|(&x, &y)| Circle::new((x, y), r, color.filled()));
+            let dots =
+                s.x.iter()
+                    .zip(&s.y)
+                    .filter(|(x, y)| plottable(**x) && plottable(**y))
+                    .map(|(&x, &y)| Circle::new((x, y), r, color.filled()));
             chart.draw_series(dots).map_err(e)?;
             continue;
         }

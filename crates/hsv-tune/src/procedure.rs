@@ -51,6 +51,10 @@ pub struct CaseEntry {
     pub title: String,
     /// The case's scenario (relative to the manifest).
     pub scenario: PathBuf,
+    /// `--set` overrides that make the case of the scenario (e.g. actuators, a control period,
+    /// noise: a variant of a case without a file of its own), applied before the method's.
+    #[serde(default)]
+    pub set: Vec<String>,
 }
 
 /// A method of a manifest.
@@ -111,6 +115,27 @@ pub struct Manifest {
     pub cases: Vec<CaseEntry>,
     /// The methods.
     pub methods: Vec<MethodEntry>,
+    /// Named variants of every case (`--variant NAME`): the same study on changed cases.
+    #[serde(default)]
+    pub variants: BTreeMap<String, Variant>,
+}
+
+/// A variant of every case of a manifest (e.g. `realistic`: actuators, a slower control rate and
+/// sensor noise): its overrides follow each case's own `set`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct Variant {
+    /// Appended to each case's title.
+    pub title: String,
+    /// `--set` overrides applied to every case.
+    pub set: Vec<String>,
+    /// The control tables of methods without a `control` of their own (relative to the manifest):
+    /// e.g. the SMPC retuned on this variant, under the observers tuned on it.
+    #[serde(default)]
+    pub control: Option<PathBuf>,
+    /// Overrides the manifest's `pareto` for this variant.
+    #[serde(default)]
+    pub pareto: Option<bool>,
 }
 
 fn default_method() -> String {
@@ -170,8 +195,7 @@ impl Manifest {
                 return Err(bad(format!("method `{}` has an empty search box", me.id)));
             }
             for p in &me.params {
-                ParamSpec::parse(p)
-                    .map_err(|e| bad(format!("method `{}`: {e}", me.id)))?;
+                ParamSpec::parse(p).map_err(|e| bad(format!("method `{}`: {e}", me.id)))?;
             }
         }
         Ok(m)
@@ -200,6 +224,11 @@ impl Manifest {
 /// (a table `control` lacks is removed), and the vehicle path made absolute so that the text loads
 /// from any folder. `control = None` keeps the case's own tables.
 pub fn compose(case: &Path, control: Option<&Path>) -> Result<String> {
+    compose_with(case, control, &[])
+}
+
+/// [`compose`], then the `--set` overrides `case_set` applied to the text (a case variant).
+pub fn compose_with(case: &Path, control: Option<&Path>, case_set: &[String]) -> Result<String> {
     let read = |p: &Path| -> Result<toml::Table> {
         let text = std::fs::read_to_string(p).map_err(|e| TuneError::io(p, e))?;
         toml::from_str(&text).map_err(|e| TuneError::Toml {
@@ -221,6 +250,8 @@ pub fn compose(case: &Path, control: Option<&Path>) -> Result<String> {
             }
         }
     }
+    hsv_scenario::file::apply_overrides(&mut doc, case_set)
+        .map_err(|m| TuneError::Study(format!("{}: {m}", case.display())))?;
     if let Some(toml::Value::String(v)) = doc.get("vehicle") {
         let dir = case.parent().unwrap_or(Path::new("."));
         let vehicle = dir.join(v);
@@ -343,7 +374,9 @@ pub struct StudyRecord {
     pub cost: String,
     /// The cost's definition line.
     pub cost_definition: String,
-    /// The cases, in order.
+    /// The variant of the cases, if any.
+    pub variant: Option<String>,
+    /// The cases, in order (with the variant's overrides and title).
     pub cases: Vec<CaseEntry>,
     /// The methods that ran, in manifest order.
     pub methods: Vec<MethodResult>,
@@ -362,6 +395,8 @@ pub struct StudyOptions {
     pub log: bool,
     /// Only these method ids (all when empty).
     pub only: Vec<String>,
+    /// The manifest's variant to run (`None`: the cases as they are).
+    pub variant: Option<String>,
 }
 
 /// Runs the study of the manifest at `path` (module docs) and writes, under `options.out`:
@@ -370,7 +405,34 @@ pub struct StudyOptions {
 /// `<method>/on-<case>.toml`, and `study.json`. With `options.only`, the other methods' results of
 /// an earlier `study.json` in the folder are kept (in manifest order).
 pub fn run_study(path: &Path, options: &StudyOptions) -> Result<StudyRecord> {
-    let m = Manifest::load(path)?;
+    let mut m = Manifest::load(path)?;
+    if let Some(v) = &options.variant {
+        let Some(var) = m.variants.get(v).cloned() else {
+            return Err(TuneError::Study(format!(
+                "--variant {v}: {} has no [variants.{v}] (variants: {})",
+                path.display(),
+                if m.variants.is_empty() {
+                    "none".to_string()
+                } else {
+                    m.variants.keys().cloned().collect::<Vec<_>>().join(", ")
+                }
+            )));
+        };
+        for c in &mut m.cases {
+            c.set.extend(var.set.iter().cloned());
+            c.title = format!("{} — {}", c.title, var.title);
+        }
+        if let Some(p) = var.pareto {
+            m.pareto = p;
+        }
+        if let Some(c) = &var.control {
+            for me in &mut m.methods {
+                if me.control.is_none() {
+                    me.control = Some(c.clone());
+                }
+            }
+        }
+    }
     let base = path.parent().unwrap_or(Path::new("."));
     let method = m.search_method().map_err(TuneError::Study)?;
     let kind = m.cost_kind().map_err(TuneError::Study)?;
@@ -406,12 +468,16 @@ pub fn run_study(path: &Path, options: &StudyOptions) -> Result<StudyRecord> {
         // the composed scenario of every case
         let mut on_case = Vec::new();
         for c in &m.cases {
-            let text = compose(&base.join(&c.scenario), control.as_deref())?;
+            let text = compose_with(&base.join(&c.scenario), control.as_deref(), &c.set)?;
             let p = dir.join(format!("on-{}.toml", c.id));
             write_atomic(&p, text.as_bytes())?;
             on_case.push(p);
         }
-        let ti = m.cases.iter().position(|c| c.id == me.tuned_on).unwrap_or(0);
+        let ti = m
+            .cases
+            .iter()
+            .position(|c| c.id == me.tuned_on)
+            .unwrap_or(0);
         let tuning = &on_case[ti];
         let space: Vec<ParamSpec> = me
             .params
@@ -458,7 +524,10 @@ pub fn run_study(path: &Path, options: &StudyOptions) -> Result<StudyRecord> {
             let csv = dir.join(format!("seed{}.search.csv", r.seed));
             r.to_csv(&csv)?;
         }
-        crate::tune::write_round_records(&dir.join(format!("seed{}.toml", m.seeds[0])), &records[0])?;
+        crate::tune::write_round_records(
+            &dir.join(format!("seed{}.toml", m.seeds[0])),
+            &records[0],
+        )?;
         let best_seed_i = (0..records.len())
             .min_by(|&a, &b| {
                 records[a]
@@ -496,7 +565,11 @@ pub fn run_study(path: &Path, options: &StudyOptions) -> Result<StudyRecord> {
             }
             let study = Study::new(&on_case[ci], &me.set, dims.clone(), &[], weights)?;
             let bests: Vec<Vec<f64>> = records.iter().map(|r| r.best().values.clone()).collect();
-            say(&format!("flying the {} seeds' best on {}", bests.len(), c.id));
+            say(&format!(
+                "flying the {} seeds' best on {}",
+                bests.len(),
+                c.id
+            ));
             flights_per_case.push(study.evaluate_all(&bests, options.jobs, false, &c.id)?);
             if m.pareto {
                 let per_seed = if m.pareto_per_seed == 0 {
@@ -515,13 +588,25 @@ pub fn run_study(path: &Path, options: &StudyOptions) -> Result<StudyRecord> {
                     })
                     .collect();
                 let pts: Vec<Vec<f64>> = cands.iter().map(|x| x.2.clone()).collect();
-                say(&format!("flying {} completed candidates on {}", pts.len(), c.id));
+                say(&format!(
+                    "flying {} completed candidates on {}",
+                    pts.len(),
+                    c.id
+                ));
                 let ev = study.evaluate_all(&pts, options.jobs, options.progress, &c.id)?;
                 let list = ev
                     .iter()
                     .zip(&cands)
                     .filter(|(e, _)| e.outcome.completed())
-                    .filter_map(|(e, x)| point(x.0, &Evaluation { index: x.1, ..e.clone() }))
+                    .filter_map(|(e, x)| {
+                        point(
+                            x.0,
+                            &Evaluation {
+                                index: x.1,
+                                ..e.clone()
+                            },
+                        )
+                    })
                     .collect();
                 pareto.insert(c.id.clone(), list);
             }
@@ -571,16 +656,20 @@ pub fn run_study(path: &Path, options: &StudyOptions) -> Result<StudyRecord> {
     let json_path = options.out.join("study.json");
     if !options.only.is_empty() {
         if let Ok(text) = std::fs::read_to_string(&json_path) {
-            let old: StudyRecord = serde_json::from_str(&text).map_err(|e| {
-                TuneError::Study(format!("reading {}: {e}", json_path.display()))
-            })?;
+            let old: StudyRecord = serde_json::from_str(&text)
+                .map_err(|e| TuneError::Study(format!("reading {}: {e}", json_path.display())))?;
             for o in old.methods {
                 if !methods.iter().any(|x| x.id == o.id) {
                     methods.push(o);
                 }
             }
         }
-        let order = |id: &str| m.methods.iter().position(|x| x.id == id).unwrap_or(usize::MAX);
+        let order = |id: &str| {
+            m.methods
+                .iter()
+                .position(|x| x.id == id)
+                .unwrap_or(usize::MAX)
+        };
         methods.retain(|x| order(&x.id) != usize::MAX);
         methods.sort_by_key(|x| order(&x.id));
     }
@@ -591,10 +680,12 @@ pub fn run_study(path: &Path, options: &StudyOptions) -> Result<StudyRecord> {
         method: m.method.clone(),
         cost: kind.label().to_string(),
         cost_definition: weights.describe(),
+        variant: options.variant.clone(),
         cases: m.cases.clone(),
         methods,
     };
-    let json = serde_json::to_string_pretty(&record).map_err(|e| TuneError::Study(e.to_string()))?;
+    let json =
+        serde_json::to_string_pretty(&record).map_err(|e| TuneError::Study(e.to_string()))?;
     write_atomic(&json_path, json.as_bytes())?;
     Ok(record)
 }
@@ -641,7 +732,14 @@ mod tests {
 
     #[test]
     fn the_front_keeps_only_undominated_points() {
-        let p = [(1.0, 5.0), (2.0, 3.0), (3.0, 4.0), (4.0, 1.0), (2.5, 3.0), (f64::NAN, 0.0)];
+        let p = [
+            (1.0, 5.0),
+            (2.0, 3.0),
+            (3.0, 4.0),
+            (4.0, 1.0),
+            (2.5, 3.0),
+            (f64::NAN, 0.0),
+        ];
         assert_eq!(pareto_front(&p), vec![0, 1, 3]);
         assert!(pareto_front(&[]).is_empty());
     }

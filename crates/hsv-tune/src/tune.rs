@@ -803,7 +803,9 @@ fn header(
         line(format!("  {k} = {x}"));
     }
     if assigned.len() != best.len() || assigned.iter().zip(best).any(|(a, b)| a.0 != b.0) {
-        line("Written at the scenario keys (brace groups expanded, :scale factors applied):".into());
+        line(
+            "Written at the scenario keys (brace groups expanded, :scale factors applied):".into(),
+        );
         for (k, x) in assigned {
             line(format!("  {k} = {x}"));
         }

@@ -4,7 +4,9 @@
 
 use std::path::PathBuf;
 
-use hsv_tune::{CostWeights, ParamSpec, SearchMethod, TuneOptions, tune_with, write_tuned_scenario};
+use hsv_tune::{
+    CostWeights, ParamSpec, SearchMethod, TuneOptions, tune_with, write_tuned_scenario,
+};
 
 fn tsmc() -> PathBuf {
     hsv_scenario::workspace_root().join("scenarios/case1-tsmc.toml")
@@ -28,7 +30,8 @@ const ETA: [f64; 5] = [0.15, 0.01, 0.0015, 0.0015, 0.005];
 #[test]
 fn a_scaled_group_runs_what_its_expanded_keys_describe() {
     let base = vec!["run.t-final-s=10.0".to_string()];
-    let grouped = [ParamSpec::parse("controller.tsmc.{v,h,gamma,alpha,q}.eta=0.1:3:log:scale").unwrap()];
+    let grouped =
+        [ParamSpec::parse("controller.tsmc.{v,h,gamma,alpha,q}.eta=0.1:3:log:scale").unwrap()];
     let rec = tune_with(&tsmc(), &base, &grouped, &quiet(4)).unwrap();
     for cand in &rec.candidates {
         let f = cand.values[0];
@@ -45,7 +48,10 @@ fn a_scaled_group_runs_what_its_expanded_keys_describe() {
             out.metrics.rmse_e_h_ft.to_bits(),
             "factor {f}"
         );
-        assert_eq!(m.rmse_e_v_ft_s.to_bits(), out.metrics.rmse_e_v_ft_s.to_bits());
+        assert_eq!(
+            m.rmse_e_v_ft_s.to_bits(),
+            out.metrics.rmse_e_v_ft_s.to_bits()
+        );
     }
     // the factors differ between candidates, and so do the runs
     let first = rec.candidates[0].outcome.metrics.unwrap().rmse_e_h_ft;
@@ -64,7 +70,11 @@ fn a_scaled_group_runs_what_its_expanded_keys_describe() {
     let f = rec.best().values[0];
     for (c, eta) in CHANNELS.iter().zip(ETA) {
         let v = doc["controller"]["tsmc"][*c]["eta"].as_float().unwrap();
-        assert!((v - eta * f).abs() <= 1e-15 * v.abs(), "{c}: {v} vs {}", eta * f);
+        assert!(
+            (v - eta * f).abs() <= 1e-15 * v.abs(),
+            "{c}: {v} vs {}",
+            eta * f
+        );
     }
     assert!(text.contains("controller.tsmc.{v,h,gamma,alpha,q}.eta = "));
     assert!(text.contains("# Written at the scenario keys"));
@@ -83,7 +93,12 @@ fn a_tied_group_sets_one_value_at_every_key() {
     let s = hsv_scenario::load_scenario(&tsmc(), &set).unwrap();
     let out = hsv_scenario::run_quiet(&s).unwrap();
     assert_eq!(
-        rec.candidates[1].outcome.metrics.unwrap().rmse_e_h_ft.to_bits(),
+        rec.candidates[1]
+            .outcome
+            .metrics
+            .unwrap()
+            .rmse_e_h_ft
+            .to_bits(),
         out.metrics.rmse_e_h_ft.to_bits()
     );
 }
@@ -91,7 +106,9 @@ fn a_tied_group_sets_one_value_at_every_key() {
 #[test]
 fn a_scale_on_a_key_the_scenario_lacks_is_an_error_before_any_run() {
     let bad = [ParamSpec::parse("controller.tsmc.{v,h}.nope=0.1:3:log:scale").unwrap()];
-    let e = tune_with(&tsmc(), &[], &bad, &quiet(2)).unwrap_err().to_string();
+    let e = tune_with(&tsmc(), &[], &bad, &quiet(2))
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("controller.tsmc.v.nope") && e.contains(":scale"),
         "{e}"

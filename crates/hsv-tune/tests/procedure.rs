@@ -70,6 +70,7 @@ fn options(out: &Path, jobs: usize, only: &[&str]) -> StudyOptions {
         progress: false,
         log: false,
         only: only.iter().map(|s| s.to_string()).collect(),
+        variant: None,
     }
 }
 
@@ -98,7 +99,10 @@ fn the_study_widens_then_searches_every_seed_and_flies_every_case() {
     // the TSMC's control tables, on Case 2 where it was tuned, and on Case 1
     let tsmc = &r.methods[1];
     assert_eq!(tsmc.tuned_on, "c2");
-    assert_eq!(tsmc.seeds[0].flights[1].cost.to_bits(), tsmc.seeds[0].best_cost.to_bits());
+    assert_eq!(
+        tsmc.seeds[0].flights[1].cost.to_bits(),
+        tsmc.seeds[0].best_cost.to_bits()
+    );
     // the files
     let out = dir.join("out");
     for f in [
@@ -130,7 +134,10 @@ fn the_study_does_not_depend_on_threads_and_a_partial_run_keeps_the_rest() {
             .replace(&dir.join("b").display().to_string(), "")
     };
     assert_eq!(read("a/study.json"), read("b/study.json"));
-    assert_eq!(read("a/smpc/seed2.search.csv"), read("b/smpc/seed2.search.csv"));
+    assert_eq!(
+        read("a/smpc/seed2.search.csv"),
+        read("b/smpc/seed2.search.csv")
+    );
     // re-running one method keeps the other's results, in manifest order
     let r = run_study(&m, &options(&dir.join("a"), 2, &["tsmc"])).unwrap();
     assert_eq!(
@@ -148,19 +155,28 @@ fn the_study_does_not_depend_on_threads_and_a_partial_run_keeps_the_rest() {
 #[test]
 fn compose_puts_the_control_tables_of_one_scenario_into_another() {
     let s = scenarios();
-    let text = compose(&s.join("case2-uncertainty.toml"), Some(&s.join("case1-tsmc.toml"))).unwrap();
+    let text = compose(
+        &s.join("case2-uncertainty.toml"),
+        Some(&s.join("case1-tsmc.toml")),
+    )
+    .unwrap();
     let doc: toml::Table = toml::from_str(&text).unwrap();
     assert_eq!(doc["controller"]["kind"].as_str(), Some("tsmc"));
     // the case's own plant and perturbations stay
     let case2: toml::Table =
-        toml::from_str(&std::fs::read_to_string(s.join("case2-uncertainty.toml")).unwrap()).unwrap();
+        toml::from_str(&std::fs::read_to_string(s.join("case2-uncertainty.toml")).unwrap())
+            .unwrap();
     for (k, v) in &case2 {
         if k != "controller" && k != "observer" && k != "vehicle" {
             assert_eq!(&doc[k], v, "{k}");
         }
     }
     // observers the control scenario lacks are removed; the vehicle path loads from anywhere
-    let elm = compose(&s.join("case1-nominal-elm.toml"), Some(&s.join("case1-nominal.toml"))).unwrap();
+    let elm = compose(
+        &s.join("case1-nominal-elm.toml"),
+        Some(&s.join("case1-nominal.toml")),
+    )
+    .unwrap();
     let doc: toml::Table = toml::from_str(&elm).unwrap();
     assert!(!doc.contains_key("observer"));
     assert!(Path::new(doc["vehicle"].as_str().unwrap()).is_absolute());
@@ -174,8 +190,16 @@ fn manifest_errors_name_the_file_and_the_field() {
     for (from, to, says) in [
         ("seeds = [10, 2]", "seeds = []", "`seeds` is empty"),
         ("budget = 8", "budget = 0", "`budget`"),
-        ("tuned-on = \"c2\"", "tuned-on = \"c9\"", "tuned-on = `c9` is not a case id"),
-        ("widen = true", "widen = true\nwiden-twice = 1", "unknown field"),
+        (
+            "tuned-on = \"c2\"",
+            "tuned-on = \"c9\"",
+            "tuned-on = `c9` is not a case id",
+        ),
+        (
+            "widen = true",
+            "widen = true\nwiden-twice = 1",
+            "unknown field",
+        ),
         ("=2:2.2:log", "=2:2.2:logg", "method `smpc`"),
         ("id = \"tsmc\"", "id = \"smpc\"", "appears twice"),
     ] {

@@ -1,0 +1,190 @@
+//! `hsv tune-study` end to end on a small manifest of 5 s runs: the results section, its figures,
+//! its redrawing from `study.json`, a variant, and a bad manifest (issue 16).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hsv-tune-study-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn hsv(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hsv"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("run hsv")
+}
+
+fn manifest(dir: &Path) -> PathBuf {
+    let s = root().join("scenarios");
+    let text = format!(
+        r#"
+seeds = [1, 2, 3]
+budget = 4
+widen = false
+pareto = true
+pareto-per-seed = 2
+
+[[cases]]
+id = "case1"
+title = "Case 1"
+scenario = "{c1}"
+
+[[cases]]
+id = "case1a"
+title = "Case 1 behind actuators"
+scenario = "{c1a}"
+
+[[methods]]
+id = "smpc"
+label = "SMPC"
+tuned-on = "case1"
+set = ["run.t-final-s=5.0"]
+params = ["controller.smpc.v.t-s=1:3:log"]
+
+[[methods]]
+id = "tsmc"
+label = "TSMC"
+tuned-on = "case1"
+control = "{tsmc}"
+set = ["run.t-final-s=5.0"]
+params = ["controller.tsmc.v.k=0.2:1:log"]
+
+[variants.slow]
+title = "50 Hz control"
+set = ["run.control-period-s=0.02"]
+pareto = false
+"#,
+        c1 = s.join("case1-nominal.toml").display(),
+        c1a = s.join("case1-actuators.toml").display(),
+        tsmc = s.join("case1-tsmc.toml").display(),
+    );
+    let p = dir.join("tuning.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn the_study_writes_its_section_figures_and_record_and_redraws_them_alike() {
+    let dir = scratch("ok");
+    let m = manifest(&dir).display().to_string();
+    std::fs::write(dir.join("results.md"), "# Results\n\nkept text\n").unwrap();
+    let r = hsv(
+        &dir,
+        &[
+            "tune-study",
+            &m,
+            "--out",
+            "out",
+            "--results",
+            "results.md",
+            "--jobs",
+            "2",
+        ],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let md = std::fs::read_to_string(dir.join("results.md")).unwrap();
+    assert!(md.starts_with("# Results\n\nkept text\n"));
+    for needle in [
+        "<!-- tuning:begin",
+        "<!-- tuning:end -->",
+        "### Case 1\n",
+        "### Case 1 behind actuators",
+        "**Verdict.**",
+        "| rank | method |",
+        "(figures/pareto-case1.png)",
+        "### Boxes and edges",
+    ] {
+        assert!(md.contains(needle), "{needle}\n{md}");
+    }
+    for f in [
+        "figures/pareto-case1.png",
+        "figures/pareto-case1a.png",
+        "out/study.json",
+        "out/study.md",
+    ] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    // redrawn from the record: the same section
+    let again = hsv(
+        &dir,
+        &[
+            "tune-study",
+            &m,
+            "--out",
+            "out",
+            "--results",
+            "results.md",
+            "--from-record",
+        ],
+    );
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    assert_eq!(std::fs::read_to_string(dir.join("results.md")).unwrap(), md);
+
+    // a variant has its own section beside the first, and its own figures
+    let v = hsv(
+        &dir,
+        &[
+            "tune-study",
+            &m,
+            "--variant",
+            "slow",
+            "--out",
+            "out-slow",
+            "--results",
+            "results.md",
+        ],
+    );
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
+    let md2 = std::fs::read_to_string(dir.join("results.md")).unwrap();
+    assert!(md2.contains(&md[md.find("<!-- tuning:begin").unwrap()..]));
+    assert!(md2.contains("<!-- tuning-slow:begin") && md2.contains("— 50 Hz control"));
+    assert!(dir.join("figures/pareto-slow-case1.png").is_file());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_bad_manifest_or_variant_stops_before_any_run_and_names_it() {
+    let dir = scratch("bad");
+    let m = manifest(&dir);
+    let text = std::fs::read_to_string(&m).unwrap();
+    std::fs::write(
+        &m,
+        text.replace(
+            "tuned-on = \"case1\"\ncontrol",
+            "tuned-on = \"nope\"\ncontrol",
+        ),
+    )
+    .unwrap();
+    let ms = m.display().to_string();
+    let r = hsv(&dir, &["tune-study", &ms, "--out", "out"]);
+    assert!(!r.status.success());
+    let e = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        e.contains("tuning.toml") && e.contains("tuned-on = `nope`"),
+        "{e}"
+    );
+    assert!(!dir.join("out").exists());
+    std::fs::write(&m, text).unwrap();
+    let r = hsv(
+        &dir,
+        &["tune-study", &ms, "--out", "out", "--variant", "fast"],
+    );
+    assert!(!r.status.success());
+    let e = String::from_utf8_lossy(&r.stderr);
+    assert!(e.contains("--variant fast") && e.contains("slow"), "{e}");
+    assert!(!dir.join("out").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

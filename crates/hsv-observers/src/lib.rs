@@ -16,7 +16,10 @@ mod eso;
 mod rbf;
 
 pub use eso::{Eso, EsoParams};
-pub use rbf::{CheckedRbfParams, GaussianFeatures, RbfObserver, RbfParams};
+pub use rbf::{
+    CheckedRbfParams, GaussianFeatures, RbfObserver, RbfParams, critical_learning_rate_of,
+    feature_norm_sq_at_zero,
+};
 
 /// Errors of this crate: a parameter outside its range (the run cannot start).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -81,19 +81,14 @@ impl RbfParams {
 
     /// ‖h(0)‖² = Σ exp(−c_i²/width²) [-].
     pub fn feature_norm_sq_at_zero(&self) -> f64 {
-        (0..self.centres)
-            .map(|i| (-(self.centre(i) / self.width).powi(2)).exp())
-            .sum()
+        let centres: Vec<f64> = (0..self.centres).map(|i| self.centre(i)).collect();
+        feature_norm_sq_at_zero(&centres, self.width)
     }
 
     /// Critical-damping learning rate 1/(4T²‖h(0)‖²) [1/s²] for horizon `t_pred` = T \[s\]
     /// (`hsv-elm` crate docs); NaN when T is not finite and > 0 or ‖h(0)‖² is not positive.
     pub fn critical_learning_rate(&self, t_pred: f64) -> f64 {
-        let h2 = self.feature_norm_sq_at_zero();
-        if !(t_pred.is_finite() && t_pred > 0.0 && h2.is_finite() && h2 > 0.0) {
-            return f64::NAN;
-        }
-        1.0 / (4.0 * t_pred * t_pred * h2)
+        critical_learning_rate_of(self.feature_norm_sq_at_zero(), t_pred)
     }
 
     /// Validates every field; errors name the field, the expected range and the value found.
@@ -113,6 +108,20 @@ impl RbfParams {
             adaptation,
         })
     }
+}
+
+/// ‖h(0)‖² = Σ exp(−c_i²/width²) [-] of any centres c_i [unit of e] and width [unit of e].
+pub fn feature_norm_sq_at_zero(centres: &[f64], width: f64) -> f64 {
+    centres.iter().map(|c| (-(c / width).powi(2)).exp()).sum()
+}
+
+/// 1/(4T²‖h(0)‖²) [1/s²] from ‖h(0)‖² `h2` and the horizon `t_pred` = T \[s\]; NaN when either is
+/// not finite and positive.
+pub fn critical_learning_rate_of(h2: f64, t_pred: f64) -> f64 {
+    if !(t_pred.is_finite() && t_pred > 0.0 && h2.is_finite() && h2 > 0.0) {
+        return f64::NAN;
+    }
+    1.0 / (4.0 * t_pred * t_pred * h2)
 }
 
 /// [`RbfParams`] that passed [`RbfParams::check`].
@@ -179,6 +188,38 @@ impl RbfObserver {
     /// Validates `params` and builds the observer.
     pub fn try_new(params: &RbfParams) -> Result<RbfObserver, ObserverError> {
         Ok(Self::new(&params.check()?))
+    }
+
+    /// The observer on explicit centres c_i [unit of e] in place of the evenly spaced ones (a
+    /// network from a paper or another implementation, reproduced exactly); `params.centres` must
+    /// be their number, every centre finite. `e_range` is then unused.
+    pub fn with_centres(
+        params: &CheckedRbfParams,
+        centres: &[f64],
+    ) -> Result<RbfObserver, ObserverError> {
+        let p = params.params;
+        if centres.len() != p.centres {
+            return Err(ObserverError::InvalidParam {
+                field: "centre-positions",
+                expected: "one centre per node (as many as `centres`)",
+                found: centres.len() as f64,
+            });
+        }
+        if let Some(&c) = centres.iter().find(|c| !c.is_finite()) {
+            return Err(ObserverError::InvalidParam {
+                field: "centre-positions",
+                expected: "finite centres",
+                found: c,
+            });
+        }
+        let features = GaussianFeatures {
+            centres: centres.to_vec(),
+            inv_two_width_sq: 1.0 / (2.0 * p.width * p.width),
+        };
+        Ok(RbfObserver {
+            params: p,
+            core: AdaptiveLinearObserver::new(features, params.adaptation),
+        })
     }
 
     /// The parameters.

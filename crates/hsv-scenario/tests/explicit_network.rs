@@ -124,3 +124,93 @@ fn explicit_networks_are_validated() {
         "{e}"
     );
 }
+
+// ---- explicit RBF centres (issue 13 item 5) ----
+
+fn rbf_case(overrides: &[String]) -> Result<hsv_scenario::Settings, hsv_scenario::LoadError> {
+    let mut o: Vec<String> = vec!["run.t-final-s=20.0".into(), "observer.v.kind=rbf".into()];
+    o.extend(overrides.iter().cloned());
+    load_scenario(&workspace_root().join("scenarios/case1-nominal.toml"), &o)
+}
+
+#[test]
+fn explicit_rbf_centres_equal_to_the_even_ones_reproduce_the_run_bit_for_bit() {
+    let s = rbf_case(&[]).unwrap();
+    let spec = s.observers[0]
+        .params::<hsv_scenario::builtin::observers::RbfSpec>()
+        .unwrap();
+    let p = spec.params;
+    let even: Vec<f64> = (0..p.centres).map(|i| p.centre(i)).collect();
+    let drawn = run(&s).unwrap();
+    let given = run(&rbf_case(&[format!("observer.v.centre-positions={}", array(&even))]).unwrap())
+        .unwrap();
+    assert!(hsv_testkit::same_bits(&drawn.trace, &given.trace));
+    // other centres fly differently, and the default η follows them
+    let shifted: Vec<f64> = even.iter().map(|c| c + 0.37).collect();
+    let s2 = rbf_case(&[format!("observer.v.centre-positions={}", array(&shifted))]).unwrap();
+    let spec2 = s2.observers[0]
+        .params::<hsv_scenario::builtin::observers::RbfSpec>()
+        .unwrap();
+    // η_crit = 1/(4T²‖h(0)‖²): the same horizon, so η·‖h(0)‖² is the same for both centre sets
+    let h2_even = hsv_observers::feature_norm_sq_at_zero(&even, p.width);
+    let h2 = hsv_observers::feature_norm_sq_at_zero(&shifted, p.width);
+    let (a, b) = (
+        spec2.params.adaptation.learning_rate * h2,
+        p.adaptation.learning_rate * h2_even,
+    );
+    assert!((a - b).abs() <= 1e-12 * b, "{a} vs {b}");
+    assert_ne!(
+        spec2.params.adaptation.learning_rate.to_bits(),
+        p.adaptation.learning_rate.to_bits()
+    );
+    let other = run(&s2).unwrap();
+    assert!(!hsv_testkit::same_bits(&drawn.trace, &other.trace));
+}
+
+#[test]
+fn a_published_rbf_network_is_used_exactly_and_bad_centres_are_named() {
+    let cs = [-1.0, 0.25, 3.0];
+    let s = rbf_case(&[
+        format!("observer.v.centre-positions={}", array(&cs)),
+        "observer.v.learning-rate=5.0".into(),
+    ])
+    .unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
+    let mut built = s.observers[0].build(&mut rng).unwrap();
+    let mut p = hsv_observers::RbfParams::for_channel(hsv_core::Channel::V, 1.0);
+    p.centres = 3;
+    p.adaptation.learning_rate = 5.0;
+    let mut by_hand = hsv_observers::RbfObserver::with_centres(&p.check().unwrap(), &cs).unwrap();
+    assert_eq!(by_hand.centres(), cs);
+    for k in 0..100 {
+        let e = 0.8 * (k as f64 * 0.1).sin();
+        let sig = ChannelSignals {
+            e,
+            s: 0.5 * e,
+            ..Default::default()
+        };
+        let a = built.update(1e-3, &sig);
+        let b = by_hand.update(1e-3, &sig);
+        assert_eq!(a.to_bits(), b.to_bits(), "step {k}");
+    }
+    for (set, needle) in [
+        (
+            vec!["observer.v.centres=4".to_string(), format!("observer.v.centre-positions={}", array(&cs))],
+            "expected 4 values (centres = 4), found 3",
+        ),
+        (
+            vec![format!("observer.v.centre-positions={}", array(&cs)), "observer.v.e-range=2.0".into()],
+            "unused with explicit centre-positions",
+        ),
+    ] {
+        let e = rbf_case(&set).unwrap_err().to_string();
+        assert!(e.contains(needle), "{e}");
+    }
+    // the observer itself refuses a wrong count or a non-finite centre
+    let p4 = hsv_observers::RbfParams {
+        centres: 4,
+        ..p
+    };
+    assert!(hsv_observers::RbfObserver::with_centres(&p4.check().unwrap(), &cs).is_err());
+    assert!(hsv_observers::RbfObserver::with_centres(&p.check().unwrap(), &[0.0, f64::NAN, 1.0]).is_err());
+}

@@ -183,6 +183,19 @@ pub struct RbfFile {
     pub e_range: Option<f64>,
     /// Gaussian width \[unit of e\].
     pub width: Option<f64>,
+    /// Explicit centres c_i \[unit of e\] in place of the evenly spaced ones (`centres` defaults
+    /// to their number; `e-range` is then unused).
+    pub centre_positions: Option<Vec<f64>>,
+}
+
+/// The validated RBF network: its parameters and, when given, its explicit centres c_i
+/// \[unit of e\].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RbfSpec {
+    /// The parameters.
+    pub params: RbfParams,
+    /// The explicit centres, `None`: evenly spaced over ±e_range.
+    pub centres: Option<Vec<f64>>,
 }
 
 /// The RBF observer kind.
@@ -191,28 +204,68 @@ pub struct RbfKind;
 
 impl ObserverKind for RbfKind {
     type File = RbfFile;
-    type Params = RbfParams;
-    fn validate(o: RbfFile, ctx: &ObserverContext, c: &mut Checks) -> Option<RbfParams> {
+    type Params = RbfSpec;
+    fn validate(o: RbfFile, ctx: &ObserverContext, c: &mut Checks) -> Option<RbfSpec> {
         let mut p = RbfParams::for_channel(ctx.channel, ctx.horizon);
-        p.centres = o.centres.unwrap_or(p.centres);
+        let explicit = o.centre_positions;
+        p.centres = o
+            .centres
+            .or(explicit.as_ref().map(Vec::len))
+            .unwrap_or(p.centres);
         p.e_range = o.e_range.unwrap_or(p.e_range);
         p.width = o.width.unwrap_or(p.width);
-        // the documented default η = η_crit(centres, T) follows overridden centres and widths
-        p.adaptation.learning_rate = o
-            .learning_rate
-            .unwrap_or_else(|| p.critical_learning_rate(ctx.horizon));
+        if let Some(cs) = &explicit {
+            if cs.len() != p.centres {
+                c.push(
+                    "centre-positions",
+                    format!(
+                        "expected {} values (centres = {}), found {}",
+                        p.centres,
+                        p.centres,
+                        cs.len()
+                    ),
+                );
+            }
+            if let Some(x) = cs.iter().find(|x| !x.is_finite()) {
+                c.push(
+                    "centre-positions",
+                    format!("expected finite centres [unit of e], found {x}"),
+                );
+            }
+            if o.e_range.is_some() {
+                c.push(
+                    "e-range",
+                    "unused with explicit centre-positions: remove one of them".into(),
+                );
+            }
+        }
+        // the documented default η = η_crit(centres, T) follows the centres and widths in use
+        let h2 = match &explicit {
+            Some(cs) => hsv_observers::feature_norm_sq_at_zero(cs, p.width),
+            None => p.feature_norm_sq_at_zero(),
+        };
+        p.adaptation.learning_rate = o.learning_rate.unwrap_or_else(|| {
+            hsv_observers::critical_learning_rate_of(h2, ctx.horizon)
+        });
         p.adaptation.leakage = o.leakage.unwrap_or(p.adaptation.leakage);
         if let Err(e) = p.check() {
             c.push("", e.to_string());
         }
-        Some(p)
+        Some(RbfSpec {
+            params: p,
+            centres: explicit,
+        })
     }
     fn build(
-        p: &RbfParams,
+        spec: &RbfSpec,
         _ctx: &ObserverContext,
         _rng: &mut ChaCha8Rng,
     ) -> Result<BoxedChannelObserver, BuildError> {
-        Ok(Box::new(RbfObserver::try_new(p)?))
+        let checked = spec.params.check()?;
+        Ok(match &spec.centres {
+            None => Box::new(RbfObserver::new(&checked)),
+            Some(cs) => Box::new(RbfObserver::with_centres(&checked, cs)?),
+        })
     }
 }
 

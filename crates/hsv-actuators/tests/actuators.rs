@@ -122,7 +122,9 @@ proptest! {
         for c in cmds {
             for k in 0..50 {
                 let next = Rk4.step(&p, k as f64 * dt, &x, &c.to_radians(), dt);
-                prop_assert!((next[0] - x[0]).abs() <= a.rate_limit * dt * (1.0 + 1e-12));
+                // the rate bound, plus the rounding of the position it is added to
+                let ulps = 4.0 * f64::EPSILON * x[0].abs().max(1.0);
+                prop_assert!((next[0] - x[0]).abs() <= a.rate_limit * dt * (1.0 + 1e-12) + ulps);
                 let felt = a.output(next[0]);
                 prop_assert!(felt >= a.position.0 && felt <= a.position.1);
                 x = next;
@@ -145,7 +147,10 @@ proptest! {
         let mut x = [phi0];
         for k in 0..200 {
             let next = Rk4.step(&p, k as f64 * dt, &x, &cmd, dt);
-            prop_assert!((next[0] - x[0]).abs() <= rate * dt * (1.0 + 1e-12));
+            // the rate bound, plus the rounding of φ it is added to (found by this property:
+            // φ = 0.96 moving at 0.01 /s changes by 1e-5 ± 1.1e-16)
+            let ulps = 4.0 * f64::EPSILON * x[0].abs().max(1.0);
+            prop_assert!((next[0] - x[0]).abs() <= rate * dt * (1.0 + 1e-12) + ulps);
             // never overshoots the target (a first-order lag is monotone)
             prop_assert!((next[0] - target) * (x[0] - target) >= -1e-15);
             x = next;

@@ -211,7 +211,8 @@ fn late_mean_abs(out: &RunOutput, name: &str, tail_s: f64) -> f64 {
     late.iter().sum::<f64>() / late.len() as f64
 }
 
-/// Case 1 itself (flexible vehicle, 600 s, the scenario's tuned gains; 0.4 s of CPU per run): without
+/// Case 1 itself (flexible vehicle, 600 s, the PPC-BSC gains of the tracking cost pinned in
+/// `tests/fixtures/`; 0.4 s of CPU per run): without
 /// integral action the altitude error settles at an offset (measured: mean e_h = −1.456 ft over the
 /// last 20 s); with k_i = 0.1 1/s² on h (about k²/8 for k = 0.92 1/s: a well-damped PI loop) it goes
 /// to zero (measured: 1.1e-6 ft) and the RMSE of e_h drops from 2.53 to 0.59 ft, without saturation.
@@ -219,7 +220,7 @@ fn late_mean_abs(out: &RunOutput, name: &str, tail_s: f64) -> f64 {
 fn ppc_bsc_integral_action_removes_the_late_altitude_offset() {
     let case1 = |ki: &str| {
         let o = vec![format!("controller.ppc-bsc.h.ki={ki}")];
-        let s = load_scenario(&workspace_root().join("scenarios/case1-ppc-bsc.toml"), &o).unwrap();
+        let s = load_scenario(&fixture("case1-ppc-bsc-tracking-cost.toml"), &o).unwrap();
         let out = hsv_scenario::run(&s).unwrap();
         assert_eq!(out.termination.kind(), "completed", "ki {ki}");
         let sat = out.metrics.phi.saturated_fraction + out.metrics.delta_e_deg.saturated_fraction;
@@ -239,6 +240,14 @@ fn ppc_bsc_integral_action_removes_the_late_altitude_offset() {
     );
 }
 
+/// A pinned scenario of `tests/fixtures/`: the baselines' Case 1 files as tuned under the tracking
+/// cost (before issue 16), where the effects these tests measure were found.
+fn fixture(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
+}
+
 /// RMS of the sample-to-sample increments of `name` over the second half of a run: the limit
 /// cycle's high-frequency content.
 fn late_rms_increment(out: &RunOutput, name: &str) -> f64 {
@@ -247,7 +256,8 @@ fn late_rms_increment(out: &RunOutput, name: &str) -> f64 {
     (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt()
 }
 
-/// Case 1 itself (flexible vehicle, 600 s, the scenario's tuned gains, p = 0.6): without the linear
+/// Case 1 itself (flexible vehicle, 600 s, the TSMC gains of the tracking cost, p = 0.6, pinned in
+/// `tests/fixtures/`): without the linear
 /// zone the unbounded gain of sig^p near e = 0 keeps a limit cycle going (measured: RMS increment of
 /// the elevator command over the second half 8.0e-4 rad, late mean |e_h| 0.054 ft); with δ = 0.1
 /// it dies out (measured: 1.5e-9 rad and 7.5e-8 ft). The price is a slower transient (RMSE e_h
@@ -256,7 +266,7 @@ fn late_rms_increment(out: &RunOutput, name: &str) -> f64 {
 fn tsmc_linear_zone_ends_the_limit_cycle() {
     let case1 = |d: &str| {
         let o = vec![format!("controller.tsmc.linear-zone={d}")];
-        let s = load_scenario(&workspace_root().join("scenarios/case1-tsmc.toml"), &o).unwrap();
+        let s = load_scenario(&fixture("case1-tsmc-tracking-cost.toml"), &o).unwrap();
         let out = hsv_scenario::run(&s).unwrap();
         assert_eq!(out.termination.kind(), "completed", "δ {d}");
         let sat = out.metrics.phi.saturated_fraction + out.metrics.delta_e_deg.saturated_fraction;

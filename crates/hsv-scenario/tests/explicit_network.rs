@@ -195,11 +195,17 @@ fn a_published_rbf_network_is_used_exactly_and_bad_centres_are_named() {
     }
     for (set, needle) in [
         (
-            vec!["observer.v.centres=4".to_string(), format!("observer.v.centre-positions={}", array(&cs))],
+            vec![
+                "observer.v.centres=4".to_string(),
+                format!("observer.v.centre-positions={}", array(&cs)),
+            ],
             "expected 4 values (centres = 4), found 3",
         ),
         (
-            vec![format!("observer.v.centre-positions={}", array(&cs)), "observer.v.e-range=2.0".into()],
+            vec![
+                format!("observer.v.centre-positions={}", array(&cs)),
+                "observer.v.e-range=2.0".into(),
+            ],
             "unused with explicit centre-positions",
         ),
     ] {
@@ -207,10 +213,10 @@ fn a_published_rbf_network_is_used_exactly_and_bad_centres_are_named() {
         assert!(e.contains(needle), "{e}");
     }
     // the observer itself refuses a wrong count or a non-finite centre
-    let p4 = hsv_observers::RbfParams {
-        centres: 4,
-        ..p
-    };
+    let p4 = hsv_observers::RbfParams { centres: 4, ..p };
     assert!(hsv_observers::RbfObserver::with_centres(&p4.check().unwrap(), &cs).is_err());
-    assert!(hsv_observers::RbfObserver::with_centres(&p.check().unwrap(), &[0.0, f64::NAN, 1.0]).is_err());
+    assert!(
+        hsv_observers::RbfObserver::with_centres(&p.check().unwrap(), &[0.0, f64::NAN, 1.0])
+            .is_err()
+    );
 }

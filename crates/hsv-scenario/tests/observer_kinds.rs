@@ -7,7 +7,7 @@ use approx::assert_relative_eq;
 use hsv_core::{BoxedChannelObserver, Channel, ChannelSignals};
 use hsv_elm::ElmParams;
 use hsv_observers::{EsoParams, ObserverError, RbfParams};
-use hsv_scenario::builtin::observers::{ElmKind, EsoKind, NoneKind, RbfKind};
+use hsv_scenario::builtin::observers::{ElmKind, EsoKind, NoneKind, RbfKind, RbfSpec};
 use hsv_scenario::{BuildError, ObserverContext, ObserverKind};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -19,7 +19,14 @@ fn defaults(kind: &str, channel: Channel, rng: &mut ChaCha8Rng) -> BoxedChannelO
     match kind {
         "none" => NoneKind::build(&(), &ctx, rng),
         "elm" => ElmKind::build(&spec(ElmParams::for_channel(channel, horizon)), &ctx, rng),
-        "rbf" => RbfKind::build(&RbfParams::for_channel(channel, horizon), &ctx, rng),
+        "rbf" => RbfKind::build(
+            &RbfSpec {
+                params: RbfParams::for_channel(channel, horizon),
+                centres: None,
+            },
+            &ctx,
+            rng,
+        ),
         "eso" => EsoKind::build(&EsoParams::for_channel(channel, horizon), &ctx, rng),
         other => panic!("no kind {other}"),
     }
@@ -98,6 +105,10 @@ fn invalid_params_fail_to_build_naming_the_field() {
     let width = RbfParams {
         width: 0.0,
         ..RbfParams::per_channel_defaults(Channel::V)
+    };
+    let width = RbfSpec {
+        params: width,
+        centres: None,
     };
     assert_eq!(field(RbfKind::build(&width, &ctx, rng)), "width");
     let eso = EsoParams { bandwidth: -1.0 };

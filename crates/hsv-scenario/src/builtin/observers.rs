@@ -244,9 +244,9 @@ impl ObserverKind for RbfKind {
             Some(cs) => hsv_observers::feature_norm_sq_at_zero(cs, p.width),
             None => p.feature_norm_sq_at_zero(),
         };
-        p.adaptation.learning_rate = o.learning_rate.unwrap_or_else(|| {
-            hsv_observers::critical_learning_rate_of(h2, ctx.horizon)
-        });
+        p.adaptation.learning_rate = o
+            .learning_rate
+            .unwrap_or_else(|| hsv_observers::critical_learning_rate_of(h2, ctx.horizon));
         p.adaptation.leakage = o.leakage.unwrap_or(p.adaptation.leakage);
         if let Err(e) = p.check() {
             c.push("", e.to_string());

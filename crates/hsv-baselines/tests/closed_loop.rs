@@ -7,24 +7,10 @@
 use hsv_baselines::{PpcBsc, TsmcParams};
 use hsv_core::{ElevatorReference, InputLimits};
 use hsv_dynamics::NominalModel;
-use hsv_scenario::{
-    RunOutput, Settings, load_scenario, run, run_with, trace_columns, workspace_root,
-};
+use hsv_scenario::{RunOutput, run, run_with};
 
-fn settings(file: &str, t_final: f64, extra: &[&str]) -> Settings {
-    let mut o = vec![
-        "vehicle=\"../vehicles/parker2007-rigid.toml\"".to_string(),
-        format!("run.t-final-s={t_final}"),
-    ];
-    o.extend(extra.iter().map(|s| s.to_string()));
-    load_scenario(&workspace_root().join("scenarios").join(file), &o).unwrap()
-}
-
-fn column(out: &RunOutput, name: &str) -> Vec<f64> {
-    let cols = trace_columns();
-    let i = cols.iter().position(|c| c == name).unwrap();
-    out.trace.chunks(cols.len()).map(|row| row[i]).collect()
-}
+mod common;
+use common::{column, settings};
 
 fn rms(x: &[f64]) -> f64 {
     (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()

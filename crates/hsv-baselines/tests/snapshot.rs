@@ -3,7 +3,7 @@
 //! \[law integrals, δe⁻, TD states\], a short vector is an error, and the closed loop of each Case 1
 //! scenario linearises to finite eigenvalues.
 
-use hsv_core::{Command, Measurement, Reference, RigidState};
+use hsv_core::Command;
 use hsv_scenario::closed_loop::linearize_closed_loop;
 use hsv_scenario::runner::build_controller;
 use hsv_scenario::{Settings, load_scenario, workspace_root};
@@ -13,33 +13,7 @@ fn scenario(file: &str, overrides: &[&str]) -> Settings {
     load_scenario(&workspace_root().join("scenarios").join(file), &o).expect("scenario")
 }
 
-/// A measurement that wanders (so integrals and TDs all move), as in the SMPC's snapshot test.
-fn measurement(k: usize) -> (Reference, Measurement) {
-    let t = k as f64 * 1e-3;
-    let w = (0.7 * t).sin();
-    let r = Reference {
-        v: 7846.4 + 0.5 * t,
-        v_dot: 0.5,
-        h: 85000.0 + 2.0 * t,
-        h_dot: 2.0,
-        ..Reference::default()
-    };
-    let y = Measurement {
-        t,
-        x: RigidState {
-            v: 7846.4 + 0.3 * w,
-            gamma: 1e-4 * w,
-            h: 85000.0 + 0.1 * w,
-            alpha: 0.0263 + 1e-3 * w,
-            q: 1e-3 * (1.3 * t).cos(),
-        },
-        u_applied: Command {
-            phi: 0.27 + 0.01 * w,
-            delta_e: 0.216 + 0.01 * w,
-        },
-    };
-    (r, y)
-}
+use hsv_testkit::wandering_measurement as measurement;
 
 fn same(a: &Command, b: &Command) -> bool {
     a.phi.to_bits() == b.phi.to_bits() && a.delta_e.to_bits() == b.delta_e.to_bits()

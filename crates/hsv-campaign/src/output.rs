@@ -38,15 +38,7 @@ pub struct Quantiles {
 
 /// The p-quantile (0 ≤ p ≤ 1) of sorted values, linear between order statistics (Hyndman–Fan
 /// type 7, numpy's default); NaN when empty.
-pub fn quantile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let h = (sorted.len() - 1) as f64 * p;
-    let lo = h.floor() as usize;
-    let hi = h.ceil() as usize;
-    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
-}
+pub use hsv_math::quantile_sorted as quantile;
 
 /// A flight singled out in the summary.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

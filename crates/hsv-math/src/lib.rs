@@ -203,6 +203,19 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+/// The p-quantile (0 ≤ p ≤ 1) of **sorted** values, linear between order statistics (Hyndman–Fan
+/// 1996 type 7, the default of R and NumPy); NaN when empty. (Not an elementary function: the one
+/// sample quantile of the workspace, shared by campaign summaries and tuning statistics.)
+pub fn quantile_sorted(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let h = (sorted.len() - 1) as f64 * p;
+    let lo = h.floor() as usize;
+    let hi = h.ceil() as usize;
+    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,7 +2,7 @@
 //! controller snapshot it relies on is exact, the tuned gains are stable at both trims, and a gain
 //! the simulation shows diverging is flagged unstable.
 
-use hsv_core::{Command, Measurement, Reference, RigidState};
+use hsv_core::Command;
 use hsv_scenario::closed_loop::{linearize_closed_loop, start_and_end};
 use hsv_scenario::runner::build_controller;
 use hsv_scenario::{Settings, load_scenario, workspace_root};
@@ -12,33 +12,7 @@ fn case1(overrides: &[&str]) -> Settings {
     load_scenario(&workspace_root().join("scenarios/case1-nominal.toml"), &o).expect("scenario")
 }
 
-/// A measurement that wanders (so integrals, TDs and observer weights all move).
-fn measurement(k: usize) -> (Reference, Measurement) {
-    let t = k as f64 * 1e-3;
-    let w = (0.7 * t).sin();
-    let r = Reference {
-        v: 7846.4 + 0.5 * t,
-        v_dot: 0.5,
-        h: 85000.0 + 2.0 * t,
-        h_dot: 2.0,
-        ..Reference::default()
-    };
-    let y = Measurement {
-        t,
-        x: RigidState {
-            v: 7846.4 + 0.3 * w,
-            gamma: 1e-4 * w,
-            h: 85000.0 + 0.1 * w,
-            alpha: 0.0263 + 1e-3 * w,
-            q: 1e-3 * (1.3 * t).cos(),
-        },
-        u_applied: Command {
-            phi: 0.27 + 0.01 * w,
-            delta_e: 0.216 + 0.01 * w,
-        },
-    };
-    (r, y)
-}
+use hsv_testkit::wandering_measurement as measurement;
 
 #[test]
 fn save_then_load_state_reproduces_the_commands_for_every_observer_kind() {
@@ -93,8 +67,11 @@ fn case1_gains_are_stable_at_both_trims_on_an_exact_equilibrium() {
 
 #[test]
 fn a_flight_path_integral_gain_that_diverges_in_simulation_is_flagged_unstable() {
-    // with c_gamma = 0.8 the run leaves the envelope at t = 3.0 s (|alpha| > 20 deg)
-    let s = case1(&["controller.smpc.gamma.c=0.8"]);
+    // with c_gamma = 0.8 at the gains of the tracking cost (docs/tuning.md §2, pinned in
+    // tests/fixtures/) the run leaves the envelope at t = 3.0 s (|alpha| > 20 deg)
+    let fixture = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/case1-nominal-tracking-cost.toml");
+    let s = load_scenario(&fixture, &["controller.smpc.gamma.c=0.8".to_string()]).unwrap();
     let l = linearize_closed_loop(&s, s.trim.v, s.trim.h, 0.0).unwrap();
     assert!(!l.is_stable(), "spectral radius {}", l.spectral_radius());
     // the growing mode is the oscillatory alpha/q/elevator-lift mode near 8 rad/s

@@ -51,3 +51,34 @@ mod tests {
         assert_eq!(super::config(17).cases, 17);
     }
 }
+
+/// A reference and a measurement at control step `k` (1 ms steps) near the Case 1 start trim that
+/// wander smoothly, so that every integral, differentiator and observer weight of a controller moves:
+/// the input of the state-snapshot tests (`save_state` / `load_state` reproduce the commands).
+pub fn wandering_measurement(k: usize) -> (hsv_core::Reference, hsv_core::Measurement) {
+    use hsv_core::{Command, Measurement, Reference, RigidState};
+    let t = k as f64 * 1e-3;
+    let w = (0.7 * t).sin();
+    let r = Reference {
+        v: 7846.4 + 0.5 * t,
+        v_dot: 0.5,
+        h: 85000.0 + 2.0 * t,
+        h_dot: 2.0,
+        ..Reference::default()
+    };
+    let y = Measurement {
+        t,
+        x: RigidState {
+            v: 7846.4 + 0.3 * w,
+            gamma: 1e-4 * w,
+            h: 85000.0 + 0.1 * w,
+            alpha: 0.0263 + 1e-3 * w,
+            q: 1e-3 * (1.3 * t).cos(),
+        },
+        u_applied: Command {
+            phi: 0.27 + 0.01 * w,
+            delta_e: 0.216 + 0.01 * w,
+        },
+    };
+    (r, y)
+}

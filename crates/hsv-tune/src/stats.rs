@@ -23,10 +23,7 @@ pub fn quantile(x: &[f64], q: f64) -> f64 {
     }
     let mut v = x.to_vec();
     v.sort_by(f64::total_cmp);
-    let h = q.clamp(0.0, 1.0) * (v.len() - 1) as f64;
-    let lo = h.floor() as usize;
-    let hi = h.ceil() as usize;
-    v[lo] + (h - lo as f64) * (v[hi] - v[lo])
+    hsv_math::quantile_sorted(&v, q.clamp(0.0, 1.0))
 }
 
 /// The result of [`mann_whitney`].

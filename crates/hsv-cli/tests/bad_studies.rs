@@ -221,16 +221,35 @@ fn a_misspelt_study_key_stops_sweep_and_tune() {
 }
 
 /// Case 1 with the V channel's weight given as `r = 100` (stable iff T_V ≥ about 0.41 s here) and
-/// at the file's T_V = 0.305666 s: the base scenario itself is beyond the stability bound.
+/// T_V = 0.305666 s: the base scenario itself is beyond the stability bound.
 fn r_weighted_scenario(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string(case1()).unwrap();
     let vehicle = root().join("vehicles/fahv-representative.toml");
-    let text = text
-        .replace(
-            "vehicle = \"../vehicles/fahv-representative.toml\"",
-            &format!("vehicle = {:?}", vehicle.display().to_string()),
-        )
-        .replace("t-s = 0.305666\nlambda = 0.05", "t-s = 0.305666\nr = 100.0");
+    let text = text.replace(
+        "vehicle = \"../vehicles/fahv-representative.toml\"",
+        &format!("vehicle = {:?}", vehicle.display().to_string()),
+    );
+    // the V channel's t-s and lambda lines, whatever their values, become T_V = 0.305666, r = 100
+    let at = text
+        .find("[controller.smpc.v]")
+        .expect("a [controller.smpc.v] table");
+    let lines: Vec<&str> = text[at..].lines().take_while(|l| !l.is_empty()).collect();
+    let mut block = lines.join("\n");
+    let old_block = block.clone();
+    block = block
+        .lines()
+        .map(|l| {
+            if l.starts_with("t-s = ") {
+                "t-s = 0.305666".to_string()
+            } else if l.starts_with("lambda = ") {
+                "r = 100.0".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let text = text.replacen(&old_block, &block, 1);
     assert!(
         text.contains("r = 100.0"),
         "case1-nominal.toml changed shape"

@@ -79,14 +79,21 @@ fn case1_figures_do_not_depend_on_the_step() {
 /// is exact too, so ṡ_q + s_q/T_q equals the TD's derivative error q̇_d,TD − q̇_d.
 #[test]
 fn sliding_surfaces_obey_the_derived_law_on_the_rigid_vehicle() {
-    let s = case1(&[
-        "vehicle=../vehicles/parker2007-rigid.toml",
+    // at the SMPC gains of the tracking cost (tests/fixtures/; the derivation does not depend on
+    // them, the forward-difference tolerance below was set at them)
+    let fixture = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/case1-nominal-tracking-cost.toml");
+    let o: Vec<String> = [
+        "vehicle=../../../../vehicles/parker2007-rigid.toml",
         "run.t-final-s=4",
         "run.record-period-s=0.001",
         "initial.velocity-offset-ft-s=2",
         "controller.smpc.v.lambda=0",
         "controller.smpc.q.lambda=0",
-    ]);
+    ]
+    .map(String::from)
+    .to_vec();
+    let s = hsv_scenario::load_scenario(&fixture, &o).unwrap();
     let out = run(&s).unwrap();
     assert_eq!(out.termination, Termination::Completed);
     let dt = 0.001;

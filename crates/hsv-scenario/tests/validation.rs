@@ -92,7 +92,10 @@ fn the_default_learning_rate_follows_an_overridden_size() {
         }
         None => panic!("{:?}", s.observers),
     }
-    match s.observers[0].params::<hsv_observers::RbfParams>() {
+    match s.observers[0]
+        .params::<hsv_scenario::builtin::observers::RbfSpec>()
+        .map(|spec| &spec.params)
+    {
         Some(p) => {
             let mut defaults = hsv_observers::RbfParams::for_channel(Channel::V, t_v);
             assert_eq!((p.centres, p.width), (21, 0.5));

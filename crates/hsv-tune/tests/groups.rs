@@ -24,8 +24,12 @@ fn quiet(budget: usize) -> TuneOptions {
 }
 
 const CHANNELS: [&str; 5] = ["v", "h", "gamma", "alpha", "q"];
+
 /// η of each channel in case1-tsmc.toml (the scale's base).
-const ETA: [f64; 5] = [0.15, 0.01, 0.0015, 0.0015, 0.005];
+fn eta() -> [f64; 5] {
+    let doc: toml::Table = toml::from_str(&std::fs::read_to_string(tsmc()).unwrap()).unwrap();
+    CHANNELS.map(|c| doc["controller"]["tsmc"][c]["eta"].as_float().unwrap())
+}
 
 #[test]
 fn a_scaled_group_runs_what_its_expanded_keys_describe() {
@@ -37,7 +41,7 @@ fn a_scaled_group_runs_what_its_expanded_keys_describe() {
         let f = cand.values[0];
         // the same run with the five keys written out
         let mut set = base.clone();
-        for (c, eta) in CHANNELS.iter().zip(ETA) {
+        for (c, eta) in CHANNELS.iter().zip(eta()) {
             set.push(format!("controller.tsmc.{c}.eta={:?}", eta * f));
         }
         let s = hsv_scenario::load_scenario(&tsmc(), &set).unwrap();
@@ -68,7 +72,7 @@ fn a_scaled_group_runs_what_its_expanded_keys_describe() {
     let text = std::fs::read_to_string(&out).unwrap();
     let doc: toml::Table = toml::from_str(&text).unwrap();
     let f = rec.best().values[0];
-    for (c, eta) in CHANNELS.iter().zip(ETA) {
+    for (c, eta) in CHANNELS.iter().zip(eta()) {
         let v = doc["controller"]["tsmc"][*c]["eta"].as_float().unwrap();
         assert!(
             (v - eta * f).abs() <= 1e-15 * v.abs(),

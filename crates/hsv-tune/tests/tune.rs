@@ -31,10 +31,16 @@ fn stable_base() -> Vec<String> {
     .to_vec()
 }
 
-/// Textbook time-scale separation (spec §7): leaves the envelope within seconds.
+/// Textbook time-scale separation (spec §7), with the textbook TD speed r = 20 and λ = 0.05: leaves
+/// the envelope within seconds.
 fn unstable_base() -> Vec<String> {
     [
         "run.t-final-s=20.0",
+        "controller.smpc.td.gamma.r=20.0",
+        "controller.smpc.td.alpha.r=20.0",
+        "controller.smpc.td.q.r=20.0",
+        "controller.smpc.v.lambda=0.05",
+        "controller.smpc.q.lambda=0.05",
         "controller.smpc.v.t-s=1.0",
         "controller.smpc.v.c=1.5",
         "controller.smpc.h.t-s=3.0",

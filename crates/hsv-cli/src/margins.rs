@@ -473,7 +473,7 @@ delay of whole control steps on both inputs; its linear estimate is the stabilit
 closed loop linearised at the start trim with the delay line in its state. Elevator ω: a \
 second-order actuator with ζ = 0.7 and no rate limit. Gains multiply the applied input. Case 3 k: \
 the scale of every Case 3 disturbance term (paper: 0.5) the method survives (completes). `≥`/`≤`: \
-the search reached the end of its range. `fails at nominal` in the linear column: the linearised loop is unstable without any delay (the first-order-filter SMPC at the start trim: the 20.7 rad/s elastic pair at |μ| = 1.00008; the nonlinear loop flies in a limit cycle); `n/a`: the baselines do not expose their state to the linearisation.\n\n{}\n{}\n",
+the search reached the end of its range. `fails at nominal` in the linear column: the linearised loop is unstable without any delay while the nonlinear loop flies (`hsv closed-loop` on the method's scenario names the mode); `n/a`: the method does not expose its state to the linearisation. A linear estimate far below the nonlinear margin means the mode the delay destabilises stays small in the nonlinear loop (bounded by a saturation, e.g. the arctangent TD's, into a limit cycle inside the bounds); the baselines are linearised about a point that is not quite an equilibrium (docs/baselines.md), so their estimates are indicative.\n\n{}\n{}\n",
         Section::margins().begin,
         c.after_s,
         c.e_h_ft,

@@ -271,9 +271,11 @@ the same direction, otherwise a tie.\n",
     let _ = writeln!(s, "### Pareto fronts: tracking against input rate\n");
     let _ = writeln!(
         s,
-        "Every candidate of every seed's search that completed, flown on each case: RMSE e_h against \
-RMS δe rate, both on log scales; each method's non-dominated candidates are joined (its front). \
-A front further down and left buys the same altitude accuracy with a smoother elevator.\n"
+        "Per case, the candidates of every seed's search that completed: on the case a method was tuned \
+on, all of them; on the other cases, with the manifest's `pareto`, the lowest-J completed ones of \
+each seed (`pareto-per-seed`) flown there. RMSE e_h against RMS δe rate, both on log scales; each \
+method's non-dominated candidates are joined (its front). A front further down and left buys the \
+same altitude accuracy with a smoother elevator.\n"
     );
     for f in figs {
         let _ = writeln!(s, "![{f}]({}/{f}.png)\n", fig_dir.display());
@@ -360,6 +362,18 @@ fn verdict(order: &[&MethodResult], ci: usize) -> String {
     s
 }
 
+/// The cases a group's methods were tuned on (e.g. `case1`).
+fn tuned_on_of(r: &StudyRecord, group: &str) -> String {
+    let mut ids: Vec<&str> = r
+        .methods
+        .iter()
+        .filter(|m| m.group == group)
+        .map(|m| m.tuned_on.as_str())
+        .collect();
+    ids.dedup();
+    ids.join(", ")
+}
+
 /// One figure per case, one panel per method group: log₁₀ RMSE e_h against log₁₀ RMS δė, every
 /// completed candidate as a dot, each method's front as a line. Returns the figure stems.
 fn pareto_figures(r: &StudyRecord, dir: &Path) -> Result<Vec<String>> {
@@ -376,14 +390,17 @@ fn pareto_figures(r: &StudyRecord, dir: &Path) -> Result<Vec<String>> {
         }
         let mut fig = Figure::new(
             format!(
-                "{}: altitude tracking against elevator rate, every completed candidate",
-                c.title
+                "{}{}: altitude error against elevator rate (dots: candidates; lines: fronts)",
+                c.id,
+                r.variant
+                    .as_ref()
+                    .map_or_else(String::new, |v| format!(", {v}"))
             ),
             1,
         );
         for g in &groups {
             let mut panel = Panel::new(
-                g.to_string(),
+                format!("{g} (tuned on {})", tuned_on_of(r, g)),
                 "log₁₀ RMS δe rate [°/s]",
                 "log₁₀ RMSE e_h [ft]",
             );

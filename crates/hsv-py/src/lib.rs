@@ -678,6 +678,13 @@ impl PySimulation {
                 settings.plant.kind()
             )));
         }
+        if settings.actuators.any() {
+            // the stepped loop is the bare FAHV: refuse rather than silently drop the actuators
+            return Err(ScenarioError::new_err(format!(
+                "{}: hsv.Simulation steps the bare FAHV; the FAHV behind [actuator.*] is flown by hsv.run",
+                scenario.display()
+            )));
+        }
         let (sim, noise) = Self::fresh(&settings);
         Ok(PySimulation {
             settings,

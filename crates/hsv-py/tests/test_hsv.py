@@ -319,6 +319,11 @@ def test_a_nan_override_is_rejected():
         hsv.run(CASE1, {"run.t-final-s": "nan"})
 
 
+def test_a_simulation_behind_actuators_is_refused_not_flown_without_them():
+    with pytest.raises(hsv.ScenarioError, match="actuator"):
+        hsv.Simulation(CASE1, {"actuator.elevator.omega-rad-s": 50.0})
+
+
 def test_runs_release_the_gil():
     # while one thread flies, another Python thread keeps running
     ticks = 0

@@ -44,14 +44,6 @@ pub fn config(cases: u32) -> Config {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn config_carries_the_count() {
-        assert_eq!(super::config(17).cases, 17);
-    }
-}
-
 /// A reference and a measurement at control step `k` (1 ms steps) near the Case 1 start trim that
 /// wander smoothly, so that every integral, differentiator and observer weight of a controller moves:
 /// the input of the state-snapshot tests (`save_state` / `load_state` reproduce the commands).
@@ -81,4 +73,12 @@ pub fn wandering_measurement(k: usize) -> (hsv_core::Reference, hsv_core::Measur
         },
     };
     (r, y)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn config_carries_the_count() {
+        assert_eq!(super::config(17).cases, 17);
+    }
 }

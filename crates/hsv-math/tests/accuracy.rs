@@ -61,6 +61,14 @@ fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
     (lo..hi, any::<bool>()).prop_map(|(u, neg)| if neg { -(10f64.powf(u)) } else { 10f64.powf(u) })
 }
 
+/// Uniform on lo < \|x\| ≤ hi, either sign (no rejection, so any case count works).
+fn outside(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
+    (0.0..1.0f64, any::<bool>()).prop_map(move |(u, neg)| {
+        let a = (lo + u * (hi - lo)).max(lo.next_up());
+        if neg { -a } else { a }
+    })
+}
+
 proptest! {
     #![proptest_config(hsv_testkit::config(hsv_testkit::cases(2000)))]
 
@@ -100,8 +108,7 @@ proptest! {
     }
 
     #[test]
-    fn prop_atan_is_std_beyond_its_interval(y in log_uniform(-1.2, 6.0)) {
-        prop_assume!(y.abs() > ATAN_FAST_LIMIT);
+    fn prop_atan_is_std_beyond_its_interval(y in outside(ATAN_FAST_LIMIT, 1e6)) {
         prop_assert_eq!(atan(y).to_bits(), y.atan().to_bits());
     }
 
@@ -116,8 +123,7 @@ proptest! {
     }
 
     #[test]
-    fn prop_sin_cos_is_std_beyond_its_interval(x in -100.0..100.0f64) {
-        prop_assume!(x.abs() > SIN_COS_FAST_LIMIT);
+    fn prop_sin_cos_is_std_beyond_its_interval(x in outside(SIN_COS_FAST_LIMIT, 100.0)) {
         prop_assert_eq!(sin_cos(x), x.sin_cos());
     }
 }

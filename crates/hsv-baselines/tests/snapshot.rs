@@ -13,7 +13,7 @@ fn scenario(file: &str, overrides: &[&str]) -> Settings {
     load_scenario(&workspace_root().join("scenarios").join(file), &o).expect("scenario")
 }
 
-use hsv_testkit::wandering_measurement as measurement;
+use hsv_testkit::{commands_over, first_different_command, wandering_measurement as measurement};
 
 fn same(a: &Command, b: &Command) -> bool {
     a.phi.to_bits() == b.phi.to_bits() && a.delta_e.to_bits() == b.delta_e.to_bits()
@@ -43,21 +43,13 @@ fn tsmc_snapshot_reproduces_the_commands_in_a_fresh_controller() {
             snap[..5].iter().any(|v| v.abs() > 0.0),
             "the integrals moved"
         );
-        let first: Vec<Command> = (500..800)
-            .map(|k| {
-                let (r, y) = measurement(k);
-                c.control(1e-3, &r, &y)
-            })
-            .collect();
+        let first = commands_over(500..800, |r, y| c.control(1e-3, r, y));
         let mut fresh = build_controller(&s).unwrap();
         let mut input = snap.as_slice();
         fresh.load_state(&mut input).unwrap();
         assert!(input.is_empty(), "{o:?}: {} values left", input.len());
-        for (k, a) in (500..800).zip(&first) {
-            let (r, y) = measurement(k);
-            let b = fresh.control(1e-3, &r, &y);
-            assert!(same(a, &b), "{o:?} step {k}: {a:?} vs {b:?}");
-        }
+        let again = commands_over(500..800, |r, y| fresh.control(1e-3, r, y));
+        assert_eq!(first_different_command(&first, &again), None, "{o:?}");
         let mut short = &snap[..snap.len() - 1];
         assert!(fresh.load_state(&mut short).is_err());
     }

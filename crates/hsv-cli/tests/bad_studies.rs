@@ -5,11 +5,9 @@
 //! scored as `invalid` and the study goes on.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
+use common::{hsv, root, scratch};
 
 fn case1() -> String {
     root()
@@ -23,25 +21,6 @@ fn campaign() -> String {
         .join("campaigns/case2-smpc-elm.toml")
         .display()
         .to_string()
-}
-
-/// An empty scratch folder, the working directory of the command (its `results/` would land here).
-/// (Unique per call: the tests run in parallel and several ask for the same name.)
-fn scratch(name: &str) -> PathBuf {
-    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let d = std::env::temp_dir().join(format!("hsv-bad-studies-{}-{name}-{n}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn hsv(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hsv"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run hsv")
 }
 
 /// What `hsv sim` reports for `case1` with these overrides: its problem lines, without `error: `.

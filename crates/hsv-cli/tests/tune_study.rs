@@ -2,26 +2,9 @@
 //! its redrawing from `study.json`, a variant, and a bad manifest (issue 16).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hsv-tune-study-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn hsv(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hsv"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run hsv")
-}
+mod common;
+use common::{hsv, root, scratch};
 
 fn manifest(dir: &Path) -> PathBuf {
     let s = root().join("scenarios");

@@ -64,7 +64,9 @@ fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
 /// Uniform on lo < \|x\| ≤ hi, either sign (no rejection, so any case count works).
 fn outside(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
     (0.0..1.0f64, any::<bool>()).prop_map(move |(u, neg)| {
-        let a = (lo + u * (hi - lo)).max(lo.next_up());
+        // a in (lo, hi]: lo itself is the last point of the fast interval
+        let a = hi - u * (hi - lo);
+        let a = if a > lo { a } else { hi };
         if neg { -a } else { a }
     })
 }

@@ -2,7 +2,6 @@
 //! controller snapshot it relies on is exact, the tuned gains are stable at both trims, and a gain
 //! the simulation shows diverging is flagged unstable.
 
-use hsv_core::Command;
 use hsv_scenario::closed_loop::{linearize_closed_loop, start_and_end};
 use hsv_scenario::runner::build_controller;
 use hsv_scenario::{Settings, load_scenario, workspace_root};
@@ -12,7 +11,7 @@ fn case1(overrides: &[&str]) -> Settings {
     load_scenario(&workspace_root().join("scenarios/case1-nominal.toml"), &o).expect("scenario")
 }
 
-use hsv_testkit::wandering_measurement as measurement;
+use hsv_testkit::{commands_over, first_different_command, wandering_measurement as measurement};
 
 #[test]
 fn save_then_load_state_reproduces_the_commands_for_every_observer_kind() {
@@ -29,25 +28,14 @@ fn save_then_load_state_reproduces_the_commands_for_every_observer_kind() {
         }
         let mut snap = Vec::new();
         c.save_state(&mut snap).unwrap();
-        let first: Vec<Command> = (500..800)
-            .map(|k| {
-                let (r, y) = measurement(k);
-                c.control(1e-3, &r, &y)
-            })
-            .collect();
+        let first = commands_over(500..800, |r, y| c.control(1e-3, r, y));
         // a fresh controller (never stepped) restored from the snapshot
         let mut fresh = build_controller(&s).unwrap();
         let mut input = snap.as_slice();
         fresh.load_state(&mut input).unwrap();
         assert!(input.is_empty(), "{kind}: {} values left", input.len());
-        for (k, a) in (500..800).zip(&first) {
-            let (r, y) = measurement(k);
-            let b = fresh.control(1e-3, &r, &y);
-            assert!(
-                a.phi.to_bits() == b.phi.to_bits() && a.delta_e.to_bits() == b.delta_e.to_bits(),
-                "{kind} step {k}: {a:?} vs {b:?}"
-            );
-        }
+        let again = commands_over(500..800, |r, y| fresh.control(1e-3, r, y));
+        assert_eq!(first_different_command(&first, &again), None, "{kind}");
         // a state vector that is too short is an error, not a panic
         let mut short = &snap[..snap.len() / 2];
         assert!(fresh.load_state(&mut short).is_err() || kind == "none");

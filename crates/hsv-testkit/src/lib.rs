@@ -75,6 +75,32 @@ pub fn wandering_measurement(k: usize) -> (hsv_core::Reference, hsv_core::Measur
     (r, y)
 }
 
+/// The commands `control` gives over the control steps `steps` of [`wandering_measurement`]
+/// (`control(reference, measurement)`, one call per step, in order).
+pub fn commands_over(
+    steps: std::ops::Range<usize>,
+    mut control: impl FnMut(&hsv_core::Reference, &hsv_core::Measurement) -> hsv_core::Command,
+) -> Vec<hsv_core::Command> {
+    steps
+        .map(|k| {
+            let (r, y) = wandering_measurement(k);
+            control(&r, &y)
+        })
+        .collect()
+}
+
+/// The first index at which two command sequences differ in a bit (or in length), `None` if they
+/// are the same bit for bit.
+pub fn first_different_command(a: &[hsv_core::Command], b: &[hsv_core::Command]) -> Option<usize> {
+    let same = |x: &hsv_core::Command, y: &hsv_core::Command| {
+        x.phi.to_bits() == y.phi.to_bits() && x.delta_e.to_bits() == y.delta_e.to_bits()
+    };
+    a.iter()
+        .zip(b)
+        .position(|(x, y)| !same(x, y))
+        .or((a.len() != b.len()).then(|| a.len().min(b.len())))
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

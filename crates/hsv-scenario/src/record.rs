@@ -168,16 +168,26 @@ pub(crate) fn write_row(
 /// the run): rows go to a temporary file beside the target, renamed into place by
 /// [`CsvTrace::finish`]; the first write error stops the writing and is returned there. Dropped
 /// without `finish` (an error, a kill), it removes its temporary file.
+///
+/// The run's thread only copies each row's values into a block; full blocks go to a **writer
+/// thread** that formats them ([`RowFormatter`]) and writes them, so that formatting the text, the
+/// larger part of a trace's cost, runs beside the simulation on a second core (issue 12). Two
+/// blocks circulate between the threads and are reused, so recording allocates nothing once the
+/// run is under way; the file's bytes are those of formatting the rows in order on one thread.
 pub struct CsvTrace {
     path: PathBuf,
     tmp: PathBuf,
-    w: Option<BufWriter<fs::File>>,
-    error: Option<std::io::Error>,
-    rows: RowFormatter,
+    /// The block being filled: whole rows of `width` values.
+    block: Vec<f64>,
+    width: usize,
+    /// Full blocks to the writer, empty ones back.
+    to_writer: Option<std::sync::mpsc::SyncSender<Vec<f64>>>,
+    recycled: std::sync::mpsc::Receiver<Vec<f64>>,
+    writer: Option<std::thread::JoinHandle<std::io::Result<BufWriter<fs::File>>>>,
 }
 
-/// [`CsvTrace`] hands its formatted rows to the file in blocks of this many bytes.
-const TRACE_BLOCK: usize = 1 << 16;
+/// Rows per block handed to the writer thread (about 50 KiB of values for the FAHV's trace).
+const TRACE_BLOCK_ROWS: usize = 128;
 
 impl CsvTrace {
     /// Starts `path` with the header `columns`.
@@ -185,33 +195,87 @@ impl CsvTrace {
         let tmp = temporary_path(path);
         let file = fs::File::create(&tmp)?;
         let mut w = BufWriter::with_capacity(1 << 20, file);
-        let mut t = CsvTrace {
+        if let Err(e) = writeln!(w, "{}", columns.join(",")) {
+            drop(w);
+            let _ = fs::remove_file(&tmp);
+            return Err(e);
+        }
+        let width = columns.len().max(1);
+        let capacity = TRACE_BLOCK_ROWS * width;
+        let (to_writer, blocks) = std::sync::mpsc::sync_channel::<Vec<f64>>(1);
+        let (give_back, recycled) = std::sync::mpsc::channel::<Vec<f64>>();
+        // the second block of the pair, waiting to be filled
+        let _ = give_back.send(Vec::with_capacity(capacity));
+        let writer = std::thread::Builder::new()
+            .name("trace-writer".into())
+            .spawn(move || {
+                let mut rows = RowFormatter::default();
+                let mut error: Option<std::io::Error> = None;
+                for mut block in blocks {
+                    if error.is_none() {
+                        for row in block.chunks(width) {
+                            row.iter().for_each(|&v| rows.value(v));
+                            rows.end_row();
+                        }
+                        if let Err(e) = rows.write_to(&mut w) {
+                            error = Some(e);
+                        }
+                    }
+                    block.clear();
+                    // the recorder may be gone (finish or drop): then the block is simply freed
+                    let _ = give_back.send(block);
+                }
+                match error {
+                    Some(e) => Err(e),
+                    None => Ok(w),
+                }
+            })?;
+        Ok(CsvTrace {
             path: path.to_path_buf(),
             tmp,
-            w: None,
-            error: None,
-            rows: RowFormatter::default(),
+            block: Vec::with_capacity(capacity),
+            width,
+            to_writer: Some(to_writer),
+            recycled,
+            writer: Some(writer),
+        })
+    }
+
+    /// Hands the current block to the writer and takes the empty one back.
+    fn hand_over(&mut self) {
+        let Some(tx) = &self.to_writer else {
+            self.block.clear();
+            return;
         };
-        writeln!(w, "{}", columns.join(","))?;
-        t.w = Some(w);
-        Ok(t)
+        let next = self.recycled.recv().unwrap_or_default();
+        let full = std::mem::replace(&mut self.block, next);
+        if tx.send(full).is_err() {
+            // the writer stopped (it cannot, short of a panic): finish reports it
+            self.to_writer = None;
+        }
+    }
+
+    /// Waits for the writer to have written every row; its file, or the first write error.
+    fn close_writer(&mut self) -> std::io::Result<BufWriter<fs::File>> {
+        if !self.block.is_empty() {
+            self.hand_over();
+        }
+        self.to_writer = None; // ends the writer's loop
+        match self.writer.take() {
+            None => Err(std::io::Error::other("trace already closed")),
+            Some(h) => h
+                .join()
+                .unwrap_or_else(|_| Err(std::io::Error::other("the trace writer thread panicked"))),
+        }
     }
 
     /// Flushes, syncs and renames the file into place.
     pub fn finish(mut self) -> std::io::Result<PathBuf> {
-        if let Some(e) = self.error.take() {
-            return Err(e);
-        }
-        let mut w = self
-            .w
-            .take()
-            .ok_or_else(|| std::io::Error::other("trace already closed"))?;
-        let result = (|| {
-            self.rows.write_to(&mut w)?;
+        let result = self.close_writer().and_then(|w| {
             let file = w.into_inner().map_err(|e| e.into_error())?;
             file.sync_all()?;
             fs::rename(&self.tmp, &self.path)
-        })();
+        });
         if let Err(e) = result {
             // nothing half-written stays behind
             let _ = fs::remove_file(&self.tmp);
@@ -223,8 +287,9 @@ impl CsvTrace {
 
 impl Drop for CsvTrace {
     fn drop(&mut self) {
-        if self.w.is_some() {
-            self.w = None;
+        if self.writer.is_some() {
+            self.block.clear();
+            let _ = self.close_writer();
             let _ = fs::remove_file(&self.tmp);
         }
     }
@@ -232,16 +297,14 @@ impl Drop for CsvTrace {
 
 impl<S: hsv_core::StateVector> hsv_sim::Recorder<S> for CsvTrace {
     fn record(&mut self, sample: &hsv_sim::Sample<'_, S>) {
-        let (Some(w), None) = (&mut self.w, &self.error) else {
-            return;
-        };
-        let rows = &mut self.rows;
-        sample.for_each_value(|v| rows.value(v));
-        rows.end_row();
-        if rows.pending().len() >= TRACE_BLOCK
-            && let Err(e) = rows.write_to(w)
-        {
-            self.error = Some(e);
+        let before = self.block.len();
+        let block = &mut self.block;
+        sample.for_each_value(|v| block.push(v));
+        // a row of another width than the header's would misalign every later row: pad or cut
+        // it to the header (the engine's rows always match it)
+        block.resize(before + self.width, f64::NAN);
+        if self.block.len() + self.width > self.block.capacity() {
+            self.hand_over();
         }
     }
 }

@@ -1,6 +1,7 @@
 //! The registry binary is the hsv command line with the user's kinds: `sim` flies a scenario naming
 //! `kind = "ndo"`, `report` tabulates the user's observer beside the SMPC alone, a misspelt kind is
-//! rejected with the user's kind suggested, and `closed-loop` linearises the user's plant.
+//! rejected with the user's kind suggested, `closed-loop` linearises the user's plant, and
+//! `tune-study` tunes and ranks the user's observer beside a built-in one.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -132,4 +133,66 @@ fn closed_loop_linearises_the_users_plant() {
     }
     let o = hsv(&["closed-loop", scenario, "--set", "plant.tau-s=0.1"]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o.stdout));
+}
+
+/// `tune-study` tunes the user's observer by the same procedure as a built-in one and ranks the
+/// two (issue 16): a two-method manifest of 5 s runs, the NDO's and the ESO's bandwidth in the box.
+#[test]
+fn tune_study_tunes_and_ranks_the_users_observer_beside_a_builtin() {
+    let out = out_dir("tune-study");
+    std::fs::create_dir_all(&out).unwrap();
+    let case1 = root().join("scenarios/case1-nominal.toml");
+    let manifest = format!(
+        r#"
+seeds = [1, 2]
+budget = 4
+widen = false
+
+[[cases]]
+id = "case1"
+title = "Case 1"
+scenario = "{c1}"
+
+[[methods]]
+id = "smpc-ndo"
+label = "SMPC+NDO (the user's)"
+tuned-on = "case1"
+group = "observers"
+set = ["run.t-final-s=5.0", "observer.v.kind=ndo"]
+params = ["observer.v.bandwidth-per-horizon=1:20:log"]
+
+[[methods]]
+id = "smpc-eso"
+label = "SMPC+ESO"
+tuned-on = "case1"
+group = "observers"
+set = ["run.t-final-s=5.0", "observer.v.kind=eso"]
+params = ["observer.v.bandwidth-rad-s=0.5:20:log"]
+"#,
+        c1 = case1.display()
+    );
+    let m = out.join("tuning.toml");
+    std::fs::write(&m, manifest).unwrap();
+    let results = out.join("results.md");
+    let o = hsv(&[
+        "tune-study",
+        m.to_str().unwrap(),
+        "--out",
+        out.join("study").to_str().unwrap(),
+        "--results",
+        results.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success(),
+        "{}\n{}",
+        text(&o.stdout),
+        text(&o.stderr)
+    );
+    let md = std::fs::read_to_string(&results).unwrap();
+    assert!(
+        md.contains("SMPC+NDO (the user's)") && md.contains("**Verdict.**"),
+        "{md}"
+    );
+    let tuned = std::fs::read_to_string(out.join("study/smpc-ndo/smpc-ndo.tuned.toml")).unwrap();
+    assert!(tuned.contains("kind = \"ndo\"") && tuned.contains("bandwidth-per-horizon"));
 }

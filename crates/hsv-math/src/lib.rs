@@ -16,6 +16,7 @@
 //! | [`exp_clamped`] | \|x\| ≤ 708 | 2 ulp | 0 below −708, e^708 above |
 //! | [`sigmoid`], [`sigmoid_into`] | \|z\| ≤ 708 | 4 ulp | exactly 0 or 1 (within 3.4·10⁻³⁰⁸) |
 //! | [`atan`] | \|y\| ≤ 1/16 | 1 ulp | `f64::atan` |
+//! | [`atan_remainder`] (atan y − y) | \|y\| ≤ 1/16 | 4 ulp of atan y − y | `f64::atan(y) − y` |
 //! | [`sin_cos`] | \|x\| ≤ 1/2 | 1 ulp each | `f64::sin_cos` |
 //!
 //! The ranges are those the loops meet: the ELM's argument ω e + b is O(1) (ω and b are drawn in
@@ -153,18 +154,42 @@ pub fn atan(y: f64) -> f64 {
         // the tiny values a decaying TD state reaches, which is slow on every x86 core)
         y
     } else if a <= ATAN_FAST_LIMIT {
-        let t = y * y;
-        let mut p = -1.0 / 15.0;
-        p = p * t + 1.0 / 13.0;
-        p = p * t - 1.0 / 11.0;
-        p = p * t + 1.0 / 9.0;
-        p = p * t - 1.0 / 7.0;
-        p = p * t + 1.0 / 5.0;
-        p = p * t - 1.0 / 3.0;
-        y + y * t * p
+        y + atan_series_tail(y)
     } else {
         y.atan()
     }
+}
+
+/// atan(y) − y, without the cancellation of subtracting y from atan(y): the series
+/// −y³/3 + y⁵/5 − … to y¹⁵ for \|y\| ≤ 1/16 (within 4 ulp of the exact value, tested against a
+/// double-double sum of the series), exactly 0 below 2⁻²⁶ (where \|y³/3\| < 2⁻⁵³\|y\|, so that the
+/// sum y + (atan(y) − y) is atan(y) rounded, and no subnormal is formed), `f64::atan(y) − y`
+/// beyond 1/16. The tracking differentiator's exponential integrator treats this nonlinear
+/// remainder of Eq. 56 apart from its linear part.
+#[inline]
+pub fn atan_remainder(y: f64) -> f64 {
+    let a = y.abs();
+    if a < ATAN_IDENTITY_LIMIT {
+        0.0
+    } else if a <= ATAN_FAST_LIMIT {
+        atan_series_tail(y)
+    } else {
+        y.atan() - y
+    }
+}
+
+/// y·t·P(t), t = y², P the series of (atan(y) − y)/y³ to y¹⁵ by Horner's scheme.
+#[inline(always)]
+fn atan_series_tail(y: f64) -> f64 {
+    let t = y * y;
+    let mut p = -1.0 / 15.0;
+    p = p * t + 1.0 / 13.0;
+    p = p * t - 1.0 / 11.0;
+    p = p * t + 1.0 / 9.0;
+    p = p * t - 1.0 / 7.0;
+    p = p * t + 1.0 / 5.0;
+    p = p * t - 1.0 / 3.0;
+    y * t * p
 }
 
 /// (sin x, cos x), each within 1 ulp of `f64::sin_cos` for \|x\| ≤ 1/2 rad (Taylor series to x¹⁵

@@ -2,7 +2,10 @@
 //! each fast path covers (`prop_*`, case counts from `PROPTEST_CASES`, `hsv_testkit::cases`), and
 //! a dense deterministic sweep of each range.
 
-use hsv_math::{ATAN_FAST_LIMIT, EXP_FAST_LIMIT, SIN_COS_FAST_LIMIT, atan, exp, sigmoid, sin_cos};
+use hsv_math::{
+    ATAN_FAST_LIMIT, ATAN_IDENTITY_LIMIT, EXP_FAST_LIMIT, SIN_COS_FAST_LIMIT, atan, atan_remainder,
+    exp, sigmoid, sin_cos,
+};
 use proptest::prelude::*;
 
 /// Distance in units in the last place between two finite doubles of the same sign (or zero).
@@ -46,6 +49,53 @@ fn check_atan(y: f64) -> Result<(), TestCaseError> {
         atan(y),
         y.atan()
     );
+    Ok(())
+}
+
+/// Dekker's exact product (no fused multiply-add): a·b = p + e.
+fn two_prod(a: f64, b: f64) -> (f64, f64) {
+    let split = |x: f64| {
+        let c = 134_217_729.0 * x;
+        let hi = c - (c - x);
+        (hi, x - hi)
+    };
+    let p = a * b;
+    let ((ah, al), (bh, bl)) = (split(a), split(b));
+    (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
+}
+
+/// atan(y) − y to well below an ulp: −y³/3 in double-double arithmetic plus the rest of the
+/// series (y⁵/5 − …, at most 0.3 % of it for \|y\| ≤ 1/16, so its rounding is negligible).
+fn reference_atan_remainder(y: f64) -> f64 {
+    let (t, t_lo) = two_prod(y, y);
+    let (c, c_lo) = two_prod(t, y);
+    let c_lo = c_lo + t_lo * y; // y³ = c + c_lo
+    let q = c / 3.0;
+    let (p, e) = two_prod(q, 3.0);
+    let q_lo = ((c - p) - e + c_lo) / 3.0; // y³/3 = q + q_lo
+    let tt = t * t;
+    let mut rest = 0.0;
+    for k in (2..=12).rev() {
+        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        rest = rest * t + sign / (2 * k + 1) as f64;
+    }
+    -q + (-q_lo + y * tt * rest)
+}
+
+fn check_atan_remainder(y: f64) -> Result<(), TestCaseError> {
+    let (f, r) = (atan_remainder(y), reference_atan_remainder(y));
+    if y.abs() < ATAN_IDENTITY_LIMIT {
+        // exactly 0, and below half an ulp of y
+        prop_assert!(
+            f == 0.0 && r.abs() <= 0.5 * f64::EPSILON * y.abs(),
+            "{y:e}: {r:e}"
+        );
+    } else {
+        prop_assert!(
+            ulps(f, r) <= 4,
+            "atan_remainder({y:e}) = {f:e}, reference {r:e}"
+        );
+    }
     Ok(())
 }
 
@@ -110,6 +160,16 @@ proptest! {
     }
 
     #[test]
+    fn prop_atan_remainder_within_4_ulp(y in -ATAN_FAST_LIMIT..ATAN_FAST_LIMIT) {
+        check_atan_remainder(y)?;
+    }
+
+    #[test]
+    fn prop_atan_remainder_within_4_ulp_at_small_arguments(y in log_uniform(-12.0, -1.21)) {
+        check_atan_remainder(y)?;
+    }
+
+    #[test]
     fn prop_atan_is_std_beyond_its_interval(y in outside(ATAN_FAST_LIMIT, 1e6)) {
         prop_assert_eq!(atan(y).to_bits(), y.atan().to_bits());
     }
@@ -146,6 +206,12 @@ fn dense_sweeps_of_every_fast_interval() {
     sweep(-1.0, 1.0, 400_000, check_exp);
     sweep(-60.0, 60.0, 400_000, check_sigmoid);
     sweep(-ATAN_FAST_LIMIT, ATAN_FAST_LIMIT, 400_000, check_atan);
+    sweep(
+        -ATAN_FAST_LIMIT,
+        ATAN_FAST_LIMIT,
+        400_001,
+        check_atan_remainder,
+    );
     sweep(
         -SIN_COS_FAST_LIMIT,
         SIN_COS_FAST_LIMIT,

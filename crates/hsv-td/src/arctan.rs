@@ -24,19 +24,50 @@
 //! exactly −b2 k/(b1 r) when a1 = a2.
 //!
 //! # Integration
-//! Classical RK4 on each step, with v interpolated linearly between the previous and the new sample
-//! (crate docs). The Jacobian's eigenvalues satisfy λ² + p λ + q = 0 with p ≤ r a2 b2 and
-//! q ≤ r² a1 b1 (atan′ ≤ 1), so |λ| ≤ ρ = r·max(a2 b2, √(a1 b1)). A step is split into
-//! n = ⌈ρ·dt / [`SUBSTEP_STIFFNESS`]⌉ sub-steps (ρh ≤ 0.25: RK4's relative error on e^{λh} is below
-//! 1e-5 per sub-step; one sub-step for the defaults at dt ≤ 6 ms). n is capped at [`MAX_SUBSTEPS`]:
-//! beyond ρ·dt = 256 accuracy degrades, and beyond ρ·dt ≈ 2850 (RK4's stability limit 2.785 per
-//! sub-step) the integration is unstable — for the defaults that is dt > 70 s, far outside any
-//! control period.
+//! v is interpolated linearly between the previous and the new sample (crate docs). Two
+//! integrators, chosen per update:
+//!
+//! **The exponential integrator (the tracking regime).** Write Eq. 56 in the error coordinate
+//! z = (x1 − v(t), x2), with m = (v − v_prev)/dt the input's slope over the step, u = b1 z₁ and
+//! w = b2 x2 / r:
+//!
+//! ```text
+//! ż = A z − m e₁ + N(z) e₂,   A = [[0, 1], [−k1, −k2]],  k1 = r² a1 b1,  k2 = r a2 b2,
+//! N = −r² [ a1 (atan u − u) + a2 (atan w − w) ]      (the nonlinear remainder, O(y³))
+//! ```
+//!
+//! The linear part and the ramp are integrated exactly (e^{Ah} and its integrals, from the
+//! exponential of an augmented matrix, once per step length), and N by the second-order
+//! exponential Runge–Kutta scheme ETD2RK (Cox & Matthews 2002, J. Comput. Phys. 176: N taken
+//! linear over the step between its values at the start and at the predicted end): two
+//! evaluations of the remainder (`hsv_math::atan_remainder`, a short series that is exactly 0
+//! below 2⁻²⁶) instead of RK4's four stages of two `atan` each. Its local error is that of the
+//! linear interpolation of N, h³N''/12: relative to the step's scale h·r²(a1\|u\| + a2\|w\|) it is
+//! ≈ Δ²/4 with Δ = max(\|Δu\|, \|Δw\|, y ρh), Δu and Δw the changes over the step (predictor) and
+//! y the largest \|u\|, \|w\| (the second term is N's own Jacobian, ≤ r²y²). An update takes it
+//! where y ≤ 1/16 and Δ²/4 is at most the larger of [`EXPONENTIAL_ERROR_FLOOR`] (10⁻¹⁰) and
+//! RK4's own estimate (ρh)⁴/120 on its sub-steps; otherwise RK4 takes the step. In the tracking
+//! regime of spec §7 (y = 10⁻⁴–10⁻² at 1 ms) that is nearly every update; the test
+//! `exponential_steps_stay_within_their_error_estimate` checks the estimate against a 512-sub-step
+//! reference over r = 0.2–200 rad/s, y = 10⁻⁵–0.2 and dt = 0.1 ms–0.1 s. Where the TD is exactly
+//! linear (N = 0) the scheme is exact, whatever the step.
+//!
+//! **RK4 (everywhere else).** Classical RK4. The Jacobian's eigenvalues satisfy λ² + p λ + q = 0
+//! with p ≤ r a2 b2 and q ≤ r² a1 b1 (atan′ ≤ 1), so |λ| ≤ ρ = r·max(a2 b2, √(a1 b1)). A step is
+//! split into n = ⌈ρ·dt / [`SUBSTEP_STIFFNESS`]⌉ sub-steps (ρh ≤ 0.25: RK4's relative error on
+//! e^{λh} is below 1e-5 per sub-step; one sub-step for the defaults at dt ≤ 6 ms). n is capped at
+//! [`MAX_SUBSTEPS`]: beyond ρ·dt = 256 accuracy degrades, and beyond ρ·dt ≈ 2850 (RK4's stability
+//! limit 2.785 per sub-step) the integration is unstable — for the defaults that is dt > 70 s, far
+//! outside any control period. [`ArctanTd::rk4_only`] makes every update RK4 (the reference).
 
 use crate::{Differentiator, TdError, positive};
 
 /// Largest ρ·h per RK4 sub-step, ρ the TD's stiffness bound (module docs).
 pub const SUBSTEP_STIFFNESS: f64 = 0.25;
+
+/// The exponential integrator's error floor: it takes a step where its estimated local error,
+/// relative to the step's change of x2, is at most this or RK4's estimate (module docs).
+pub const EXPONENTIAL_ERROR_FLOOR: f64 = 1e-10;
 
 /// Most sub-steps per `update` (bounds the work per control step).
 pub const MAX_SUBSTEPS: usize = 1024;
@@ -114,10 +145,116 @@ pub struct ArctanTd {
     r2: f64,
     b2_over_r: f64,
     rho: f64,
+    /// r² a1 b1 and r a2 b2: the linear part's stiffness and damping [1/s², 1/s].
+    k1: f64,
+    k2: f64,
+    /// The exponential integrator's coefficients for the last step length.
+    ex: Exponential,
+    rk4_only: bool,
     x1: f64,
     x2: f64,
     v_prev: f64,
     set: bool,
+}
+
+/// The exponential integrator's coefficients for one step length h (module docs), from the
+/// exponential of the augmented matrix h·[[A, I, 0], [0, 0, I], [0, 0, 0]] (2 × 2 blocks), whose
+/// first block row is [e^{Ah}, ∫₀ʰ e^{Aσ} dσ, ∫₀ʰ e^{Aσ}(h − σ) dσ].
+#[derive(Debug, Clone, Copy)]
+struct Exponential {
+    /// The step length h these are for \[s\] (NaN: none computed yet).
+    h: f64,
+    /// e^{Ah}, row-major: \[-, s; 1/s, -\].
+    phi: [f64; 4],
+    /// ∫₀ʰ e^{Aσ} dσ · e₁ \[s, -\]: the response to a constant rate of the error coordinate.
+    d0: [f64; 2],
+    /// ∫₀ʰ e^{Aσ} dσ · e₂ \[s², s\]: to a constant acceleration.
+    g0: [f64; 2],
+    /// (1/h) ∫₀ʰ e^{Aσ}(h − σ) dσ · e₂ \[s², s\]: to an acceleration growing linearly from 0 to 1
+    /// over the step.
+    g1: [f64; 2],
+    /// ρh, the TD's stiffness bound times the step \[-\].
+    rho_h: f64,
+    /// The largest change of u or w over the step, and of y·ρh, for which a step takes this
+    /// integrator \[-\] (module docs).
+    limit: f64,
+}
+
+impl Exponential {
+    const NONE: Exponential = Exponential {
+        h: f64::NAN,
+        phi: [0.0; 4],
+        d0: [0.0; 2],
+        g0: [0.0; 2],
+        g1: [0.0; 2],
+        rho_h: 0.0,
+        limit: 0.0,
+    };
+
+    /// The coefficients of A = [[0, 1], [−k1, −k2]] over h > 0 (finite): scaling and squaring
+    /// of the augmented matrix's Taylor series (scaled to a norm ≤ 1/2, 24 terms: the truncation
+    /// is below 10⁻³⁰ relative; each squaring loses at most a few ulp).
+    fn new(k1: f64, k2: f64, h: f64, rho_h: f64, limit: f64) -> Exponential {
+        const N: usize = 6;
+        let mut m = [[0.0_f64; N]; N];
+        m[0][1] = h;
+        m[1][0] = -k1 * h;
+        m[1][1] = -k2 * h;
+        for i in 0..4 {
+            m[i][i + 2] = h;
+        }
+        let norm = m
+            .iter()
+            .map(|row| row.iter().map(|x| x.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        let mut squarings = 0;
+        let mut scale = 1.0;
+        while norm * scale > 0.5 && squarings < 2000 {
+            scale *= 0.5;
+            squarings += 1;
+        }
+        for row in &mut m {
+            for x in row.iter_mut() {
+                *x *= scale;
+            }
+        }
+        let mul = |a: &[[f64; N]; N], b: &[[f64; N]; N]| {
+            let mut c = [[0.0_f64; N]; N];
+            for i in 0..N {
+                for k in 0..N {
+                    for j in 0..N {
+                        c[i][j] += a[i][k] * b[k][j];
+                    }
+                }
+            }
+            c
+        };
+        // e^X = I + X + X²/2! + …, summed from the term of highest order down (Horner:
+        // I + X(I + X/2 (I + X/3 (…))))
+        let mut e = [[0.0_f64; N]; N];
+        for k in (1..=24).rev() {
+            let mut t = mul(&m, &e);
+            for (i, row) in t.iter_mut().enumerate() {
+                for x in row.iter_mut() {
+                    *x /= k as f64;
+                }
+                row[i] += 1.0;
+            }
+            e = t;
+        }
+        for _ in 0..squarings {
+            e = mul(&e, &e);
+        }
+        Exponential {
+            h,
+            phi: [e[0][0], e[0][1], e[1][0], e[1][1]],
+            d0: [e[0][2], e[1][2]],
+            g0: [e[0][3], e[1][3]],
+            g1: [e[0][5] / h, e[1][5] / h],
+            rho_h,
+            limit,
+        }
+    }
 }
 
 impl ArctanTd {
@@ -129,6 +266,10 @@ impl ArctanTd {
             r2: p.r * p.r,
             b2_over_r: p.b2 / p.r,
             rho: p.stiffness(),
+            k1: p.r * p.r * p.a1 * p.b1,
+            k2: p.r * p.a2 * p.b2,
+            ex: Exponential::NONE,
+            rk4_only: false,
             x1: 0.0,
             x2: 0.0,
             v_prev: 0.0,
@@ -144,6 +285,66 @@ impl ArctanTd {
     /// The parameters.
     pub fn params(&self) -> &TdParams {
         &self.p
+    }
+
+    /// This TD with every update on RK4 sub-steps, the exponential integrator never used (the
+    /// reference of the accuracy tests and of `docs/performance.md`).
+    pub fn rk4_only(mut self) -> Self {
+        self.rk4_only = true;
+        self
+    }
+
+    /// The nonlinear remainder of Eq. 56's acceleration, −r²[a1 (atan u − u) + a2 (atan w − w)],
+    /// at u = b1 (x1 − v), w = b2 x2 / r \[unit of v/s²\].
+    #[inline]
+    fn remainder(&self, u: f64, w: f64) -> f64 {
+        -self.r2
+            * (self.p.a1 * hsv_math::atan_remainder(u) + self.p.a2 * hsv_math::atan_remainder(w))
+    }
+
+    /// The largest max(\|Δu\|, \|Δw\|, y ρ dt) for which an update over `dt` takes the exponential
+    /// integrator: its error estimate (module docs) max(\|Δu\|, \|Δw\|, y ρ dt)²/4 at most the larger
+    /// of [`EXPONENTIAL_ERROR_FLOOR`] and RK4's (ρ h)⁴/120 on its sub-steps h.
+    pub fn exponential_limit(&self, dt: f64) -> f64 {
+        let rho_h = self.rho * dt / self.substeps(dt) as f64;
+        let rk4 = rho_h.powi(4) / 120.0;
+        2.0 * rk4.max(EXPONENTIAL_ERROR_FLOOR).sqrt()
+    }
+
+    /// One update by the exponential integrator (module docs), or `None` where the TD is too far
+    /// from its linear regime for it (then RK4 takes the step). `dt` is finite and > 0.
+    #[inline]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x <= limit)` is meant: a NaN goes to RK4
+    fn exponential_update(&mut self, dt: f64, v: f64) -> Option<(f64, f64)> {
+        if self.rk4_only {
+            return None;
+        }
+        if self.ex.h.to_bits() != dt.to_bits() {
+            let limit = self.exponential_limit(dt);
+            self.ex = Exponential::new(self.k1, self.k2, dt, self.rho * dt, limit);
+        }
+        let v0 = self.v_prev;
+        let m = (v - v0) / dt;
+        let (e1, x2) = (self.x1 - v0, self.x2);
+        let (u0, w0) = (self.p.b1 * e1, self.b2_over_r * x2);
+        let y0 = u0.abs().max(w0.abs());
+        // (a NaN compares false: RK4 then takes the step and propagates it as before)
+        if !(y0 <= hsv_math::ATAN_FAST_LIMIT) {
+            return None;
+        }
+        let n0 = self.remainder(u0, w0);
+        let c = &self.ex;
+        // z = (x1 − v(t), x2): ż = A z − m e₁ + N e₂
+        let p1 = c.phi[0] * e1 + c.phi[1] * x2 - c.d0[0] * m + c.g0[0] * n0;
+        let p2 = c.phi[2] * e1 + c.phi[3] * x2 - c.d0[1] * m + c.g0[1] * n0;
+        let (u1, w1) = (self.p.b1 * p1, self.b2_over_r * p2);
+        let y = y0.max(u1.abs()).max(w1.abs());
+        let change = (u1 - u0).abs().max((w1 - w0).abs()).max(y * c.rho_h);
+        if !(y <= hsv_math::ATAN_FAST_LIMIT && change <= c.limit) {
+            return None;
+        }
+        let dn = self.remainder(u1, w1) - n0;
+        Some((v + (p1 + c.g1[0] * dn), p2 + c.g1[1] * dn))
     }
 
     /// Number of RK4 sub-steps an update over `dt` \[s\] uses (module docs).
@@ -177,6 +378,12 @@ impl Differentiator for ArctanTd {
         if dt <= 0.0 || (dt * 0.0).is_nan() {
             self.v_prev = v;
             return self.x2;
+        }
+        if let Some((x1, x2)) = self.exponential_update(dt, v) {
+            self.x1 = x1;
+            self.x2 = x2;
+            self.v_prev = v;
+            return x2;
         }
         let n = self.substeps(dt);
         let h = dt / n as f64;
@@ -413,5 +620,101 @@ mod tests {
             }
         }
         assert!(base.check().is_ok());
+    }
+
+    /// e^{At} for the critically damped defaults: e^{−rt} [[1 + rt, t], [−r² t, 1 − rt]], and the
+    /// integrals of it the input terms use (closed forms by integration by parts).
+    #[test]
+    fn exponential_coefficients_match_the_closed_form() {
+        let r: f64 = 20.0;
+        for h in [1e-4, 1e-3, 0.05, 3.0] {
+            let c = Exponential::new(r * r, 2.0 * r, h, 2.0 * r * h, 0.0);
+            let e = (-r * h).exp();
+            let phi = [e * (1.0 + r * h), e * h, -e * r * r * h, e * (1.0 - r * h)];
+            for (a, b) in c.phi.iter().zip(phi) {
+                assert_relative_eq!(*a, b, max_relative = 1e-12, epsilon = 1e-14);
+            }
+            // (epsilon: at rh = 60 the exact e^{Ah} is 1e-24 and the nine squarings leave 1e-16)
+            // ∫₀ʰ σ e^{−rσ} dσ and ∫₀ʰ (1 − rσ) e^{−rσ} dσ = h e^{−rh}
+            // (1 − e^{−rh}(1 + rh))/r², written with expm1 against the cancellation at small rh
+            let i1 = (-(-r * h).exp_m1() - r * h * e) / (r * r);
+            assert_relative_eq!(c.g0[0], i1, max_relative = 1e-12, epsilon = 1e-14);
+            assert_relative_eq!(c.g0[1], h * e, max_relative = 1e-12, epsilon = 1e-14);
+            // ∫₀ʰ (1 + rσ) e^{−rσ} dσ = (2 − e^{−rh}(2 + rh))/r
+            let d00 = (-2.0 * (-r * h).exp_m1() - r * h * e) / r;
+            assert_relative_eq!(c.d0[0], d00, max_relative = 1e-12, epsilon = 1e-14);
+            assert_relative_eq!(c.d0[1], -r * r * i1, max_relative = 1e-12, epsilon = 1e-14);
+            // (1/h)∫₀ʰ (h − σ)(1 − rσ) e^{−rσ} dσ = (1/h)∫₀ʰ σ e^{−rσ} dσ
+            assert_relative_eq!(c.g1[1], i1 / h, max_relative = 1e-12, epsilon = 1e-14);
+        }
+    }
+
+    /// Where the rule takes the exponential integrator, its one-step error against a reference
+    /// (RK4 over 512 sub-updates of the same linearly interpolated input) stays within twice its
+    /// estimate, max(floor, RK4's), relative to the step's change of x2 (x1: times dt); and in the
+    /// tracking regime at 1 ms (spec §7) the rule does take it.
+    #[test]
+    fn exponential_steps_stay_within_their_error_estimate() {
+        let mut taken = 0;
+        for r in [0.228, 2.0, 11.87, 28.5, 200.0] {
+            let p = TdParams {
+                r,
+                ..TdParams::default()
+            };
+            for y in [1e-5, 1e-4, 1e-3, 3e-3, 1e-2, 3e-2, 6e-2, 0.2] {
+                for dt in [1e-4, 1e-3, 1e-2, 0.1] {
+                    let (v0, m) = (0.3, 0.01);
+                    let mut ex = ArctanTd::try_new(&p).unwrap();
+                    ex.set_state([v0 + y, 0.7 * y * r / p.b2, v0]);
+                    let mut fine = ex.clone().rk4_only();
+                    let n = 512;
+                    for j in 1..=n {
+                        fine.update(dt / n as f64, v0 + m * dt * j as f64 / n as f64);
+                    }
+                    // the scale of the step's change of x2: the linear acceleration's size times dt
+                    let (u_end, w_end) = (p.b1 * (fine.x1 - v0 - m * dt), fine.x2 * p.b2 / r);
+                    let d = dt
+                        * r
+                        * r
+                        * (p.a1 * y.max(u_end.abs()) + p.a2 * (0.7 * y).max(w_end.abs()));
+                    let rho_h = ex.rho * dt / ex.substeps(dt) as f64;
+                    let estimate = (rho_h.powi(4) / 120.0).max(EXPONENTIAL_ERROR_FLOOR);
+                    if let Some((x1, x2)) = ex.exponential_update(dt, v0 + m * dt) {
+                        taken += 1;
+                        let (e1, e2) = ((x1 - fine.x1).abs(), (x2 - fine.x2).abs());
+                        // + the reference's own round-off over 512 sub-updates (x1 ≈ 0.3)
+                        assert!(
+                            e2 <= 2.0 * estimate * d + 1e-16 * r
+                                && e1 <= 2.0 * estimate * d * dt + 1e-13,
+                            "r {r} y {y} dt {dt}: error {e1:e}, {e2:e}, estimate {estimate:e}"
+                        );
+                    } else if dt <= 1e-3 && y <= 1e-4 {
+                        panic!("r {r} y {y} dt {dt}: the rule declined the linear regime");
+                    }
+                }
+            }
+        }
+        assert!(taken > 40, "{taken}");
+    }
+
+    /// The exponential integrator and RK4 agree over a whole tracking run in the linear regime
+    /// (a sine of 0.01 rad at 2 rad/s through the defaults, 10 s at 1 ms).
+    #[test]
+    fn exponential_and_rk4_runs_agree() {
+        let mut ex = td(TdParams::default());
+        let mut rk = td(TdParams::default()).rk4_only();
+        ex.reset(0.0);
+        rk.reset(0.0);
+        let mut max_dev = 0.0_f64;
+        for k in 1..=10_000 {
+            let v = 0.01 * (2.0 * k as f64 * 1e-3).sin();
+            max_dev = max_dev.max((ex.update(1e-3, v) - rk.update(1e-3, v)).abs());
+        }
+        // the derivative's amplitude is 0.02 rad/s; RK4's own error on it is ≈ 1e-9 relative
+        assert!(max_dev < 1e-10, "{max_dev}");
+        assert!(
+            max_dev > 0.0,
+            "the two integrators gave identical bits: one path is not run"
+        );
     }
 }

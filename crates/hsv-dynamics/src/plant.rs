@@ -201,13 +201,16 @@ pub(crate) fn rhs(vehicle: &Vehicle, f: &Forces, d: [f64; 3], x: &FahvState) -> 
     let (v, gamma, alpha, q) = (x[idx::V], x[idx::GAMMA], x[idx::ALPHA], x[idx::Q]);
     let (sa, ca) = hsv_math::sin_cos(alpha);
     let (sg, cg) = hsv_math::sin_cos(gamma);
-    let gamma_dot = (f.lift + f.thrust * sa) / (m * v) - g * cg / v + d[1];
+    // reciprocals of the constants and of V (a state, known at the stage's start), so that no
+    // division waits for the forces on the integrator's dependency chain (issue 12)
+    let (inv_m, inv_v) = (1.0 / m, 1.0 / v);
+    let gamma_dot = (f.lift + f.thrust * sa) * (inv_m * inv_v) - g * cg * inv_v + d[1];
     let mut dx = [0.0; 11];
-    dx[idx::V] = (f.thrust * ca - f.drag) / m - g * sg + d[0];
+    dx[idx::V] = (f.thrust * ca - f.drag) * inv_m - g * sg + d[0];
     dx[idx::GAMMA] = gamma_dot;
     dx[idx::H] = v * sg;
     dx[idx::ALPHA] = q - gamma_dot;
-    dx[idx::Q] = f.moment / vehicle.iyy + d[2];
+    dx[idx::Q] = f.moment * (1.0 / vehicle.iyy) + d[2];
     for (i, mode) in vehicle.modes.iter().enumerate() {
         let j = idx::ETA[i];
         let (eta, eta_dot) = (x[j], x[j + 1]);

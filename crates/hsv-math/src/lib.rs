@@ -3,10 +3,15 @@
 //! γ in the plant and the control-oriented model (issue 12; spec `fahv-model.md` §2.1 atmosphere,
 //! §3 plant, §5 the ELM of paper Eq. 9 and the TD of paper Eq. 56).
 //!
-//! Every function is plain, portable Rust: no `unsafe`, no target features, no fused multiply-add
-//! (on baseline x86-64 `f64::mul_add` is a library call), no table, and no branch in the batched
-//! forms, so that a loop over a slice vectorises with the baseline SSE2 (two lanes). The
-//! results are deterministic: the same input gives the same bits on every x86-64 machine.
+//! Every function is plain, portable Rust: no fused multiply-add (on baseline x86-64
+//! `f64::mul_add` is a library call), no table, and no branch in the batched forms, so that a
+//! loop over a slice vectorises with the baseline SSE2 (two lanes). The one exception to "no
+//! target features" is the ELM's layer [`sigmoid_into`], which runs the same loop compiled for
+//! AVX2 (four lanes) where the processor has it, detected at run time: its only `unsafe` is that
+//! call, whose one requirement (the processor has AVX2) is checked before it. Each lane performs
+//! the same IEEE operations in the same order on either path, so the results are deterministic:
+//! the same input gives the same bits on every x86-64 machine (tested, and `trace.csv` of a
+//! 100 s SMPC+ELM flight compared byte for byte).
 //!
 //! # Accuracy (tested against `std` by the property tests in `tests/accuracy.rs`)
 //!
@@ -31,7 +36,8 @@
 //!   \|r\| ≤ ln 2 / 2; e^r by its Taylor polynomial of degree 13 (truncation below 6·10⁻¹⁸
 //!   relative), evaluated by Estrin's scheme (a short dependency chain); 2ⁿ built from its bits.
 //! - atan and sin/cos: their Taylor series on the small interval, truncated where the first
-//!   omitted term is below 10⁻¹⁸ relative; Horner's scheme in x².
+//!   omitted term is below 10⁻¹⁸ relative (atan: a shorter series below 2⁻⁷, the same bound);
+//!   Horner's scheme in x².
 
 /// Arguments with \|x\| up to this are computed by the polynomial of [`exp`]; beyond it `exp`
 /// falls back to `f64::exp` and [`exp_clamped`] clamps (e^708 ≈ 3.0·10³⁰⁷, 2ⁿ stays normal).
@@ -39,6 +45,9 @@ pub const EXP_FAST_LIMIT: f64 = 708.0;
 
 /// [`atan`] uses its series for \|y\| ≤ this.
 pub const ATAN_FAST_LIMIT: f64 = 0.0625;
+
+/// Up to this \|y\| (2⁻⁷) the series of [`atan`] and [`atan_remainder`] stops at y⁹.
+pub const ATAN_SHORT_SERIES_LIMIT: f64 = 0.0078125;
 
 /// Below this \|y\| (2⁻²⁶), [`atan`] returns y and [`sin_cos`] (y, 1), as `std` does.
 pub const ATAN_IDENTITY_LIMIT: f64 = 1.0 / 67_108_864.0;
@@ -135,16 +144,59 @@ pub fn sigmoid(z: f64) -> f64 {
 }
 
 /// The sigmoid layer h_i = σ(ω_i e + b_i) for i = 0..n into `out` (the ELM's H(e), paper Eq. 9),
-/// as one loop the compiler vectorises. `omega`, `bias` and `out` have the same length (the
-/// shortest wins).
+/// as one loop the compiler vectorises: four lanes where the processor has AVX2 (detected at run
+/// time), two (SSE2, the x86-64 baseline) elsewhere, with the same bits either way (each lane
+/// performs the same IEEE operations in the same order, and neither path fuses a multiply-add;
+/// tested). `omega`, `bias` and `out` have the same length (the shortest wins).
 #[inline]
 pub fn sigmoid_into(omega: &[f64], bias: &[f64], e: f64, out: &mut [f64]) {
+    let n = out.len().min(omega.len()).min(bias.len());
+    let (omega, bias, out) = (&omega[..n], &bias[..n], &mut out[..n]);
+    #[cfg(target_arch = "x86_64")]
+    if n >= 4 && std::arch::is_x86_feature_detected!("avx2") {
+        // whole blocks of four, then the last four neurons again if n is not a multiple of four
+        // (the overlap gets the same bits twice): the vector loop takes every neuron, where a
+        // loop's remainder would be scalar (and a padded copy stalls on store forwarding)
+        let main = n - n % 4;
+        #[allow(unsafe_code)]
+        // SAFETY: `layer_avx2` is safe Rust compiled with AVX2 enabled; the only requirement of
+        // calling it is that the processor has AVX2, checked above.
+        unsafe {
+            layer_avx2(&omega[..main], &bias[..main], e, &mut out[..main]);
+            if main < n {
+                layer_avx2(&omega[n - 4..], &bias[n - 4..], e, &mut out[n - 4..]);
+            }
+        }
+        return;
+    }
+    layer(omega, bias, e, out);
+}
+
+/// [`layer`] compiled with AVX2 (four lanes); not inlined, so that the last block of four runs
+/// through the vector loop too (inlined, its constant length would be unrolled into scalar code).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+#[allow(unsafe_code)] // the attribute makes the function unsafe to call; its body is safe Rust
+unsafe fn layer_avx2(omega: &[f64], bias: &[f64], e: f64, out: &mut [f64]) {
+    layer(omega, bias, e, out);
+}
+
+/// h_i = σ(ω_i e + b_i), one loop for the vectoriser.
+#[inline(always)]
+fn layer(omega: &[f64], bias: &[f64], e: f64, out: &mut [f64]) {
     for ((h, w), b) in out.iter_mut().zip(omega).zip(bias) {
         *h = sigmoid(w * e + b);
     }
 }
 
-/// atan(y) within 1 ulp of `f64::atan` for \|y\| ≤ 1/16 (its Taylor series to y¹⁵; the first
+/// [`sigmoid_into`] on the baseline's two lanes (SSE2) whatever the processor: the reference of
+/// the test that the AVX2 path gives the same bits.
+pub fn sigmoid_into_baseline(omega: &[f64], bias: &[f64], e: f64, out: &mut [f64]) {
+    layer(omega, bias, e, out);
+}
+
+/// atan(y) within 1 ulp of `f64::atan` for \|y\| ≤ 1/16 (its Taylor series to y¹⁵, to y⁹ below 2⁻⁷; the first
 /// omitted term is below 10⁻²⁰ relative), `f64::atan` elsewhere.
 #[inline]
 pub fn atan(y: f64) -> f64 {
@@ -161,7 +213,7 @@ pub fn atan(y: f64) -> f64 {
 }
 
 /// atan(y) − y, without the cancellation of subtracting y from atan(y): the series
-/// −y³/3 + y⁵/5 − … to y¹⁵ for \|y\| ≤ 1/16 (within 4 ulp of the exact value, tested against a
+/// −y³/3 + y⁵/5 − … to y¹⁵ (y⁹ below 2⁻⁷) for \|y\| ≤ 1/16 (within 4 ulp of the exact value, tested against a
 /// double-double sum of the series), exactly 0 below 2⁻²⁶ (where \|y³/3\| < 2⁻⁵³\|y\|, so that the
 /// sum y + (atan(y) − y) is atan(y) rounded, and no subnormal is formed), `f64::atan(y) − y`
 /// beyond 1/16. The tracking differentiator's exponential integrator treats this nonlinear
@@ -178,17 +230,26 @@ pub fn atan_remainder(y: f64) -> f64 {
     }
 }
 
-/// y·t·P(t), t = y², P the series of (atan(y) − y)/y³ to y¹⁵ by Horner's scheme.
+/// y·t·P(t), t = y², P the series of (atan(y) − y)/y³: to y⁹ for \|y\| ≤ 2⁻⁷ (the first omitted
+/// term, y¹¹/11, is below 2⁻⁵⁷ of y³/3 there), to y¹⁵ up to 1/16 (below 2⁻⁵⁸); Horner's scheme.
+/// The short branch is the tracking differentiator's common case (arguments 10⁻⁴–10⁻², spec §7).
 #[inline(always)]
 fn atan_series_tail(y: f64) -> f64 {
     let t = y * y;
-    let mut p = -1.0 / 15.0;
-    p = p * t + 1.0 / 13.0;
-    p = p * t - 1.0 / 11.0;
-    p = p * t + 1.0 / 9.0;
-    p = p * t - 1.0 / 7.0;
-    p = p * t + 1.0 / 5.0;
-    p = p * t - 1.0 / 3.0;
+    let p = if t <= ATAN_SHORT_SERIES_LIMIT * ATAN_SHORT_SERIES_LIMIT {
+        let mut p = 1.0 / 9.0;
+        p = p * t - 1.0 / 7.0;
+        p = p * t + 1.0 / 5.0;
+        p * t - 1.0 / 3.0
+    } else {
+        let mut p = -1.0 / 15.0;
+        p = p * t + 1.0 / 13.0;
+        p = p * t - 1.0 / 11.0;
+        p = p * t + 1.0 / 9.0;
+        p = p * t - 1.0 / 7.0;
+        p = p * t + 1.0 / 5.0;
+        p * t - 1.0 / 3.0
+    };
     y * t * p
 }
 

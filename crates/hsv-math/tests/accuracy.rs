@@ -4,7 +4,7 @@
 
 use hsv_math::{
     ATAN_FAST_LIMIT, ATAN_IDENTITY_LIMIT, EXP_FAST_LIMIT, SIN_COS_FAST_LIMIT, atan, atan_remainder,
-    exp, sigmoid, sin_cos,
+    exp, sigmoid, sigmoid_into, sigmoid_into_baseline, sin_cos,
 };
 use proptest::prelude::*;
 
@@ -187,6 +187,30 @@ proptest! {
     #[test]
     fn prop_sin_cos_is_std_beyond_its_interval(x in outside(SIN_COS_FAST_LIMIT, 100.0)) {
         prop_assert_eq!(sin_cos(x), x.sin_cos());
+    }
+}
+
+proptest! {
+    #![proptest_config(hsv_testkit::config(hsv_testkit::cases(500)))]
+
+    /// The layer gives every neuron the bits of the scalar `sigmoid`, on the AVX2 path (where the
+    /// processor has it) and on the baseline path alike, for every length (whole blocks of four,
+    /// the overlapping last block, shorter than a block), so results do not depend on the machine.
+    #[test]
+    fn prop_sigmoid_layer_is_the_scalar_sigmoid_bit_for_bit(
+        wb in proptest::collection::vec((-60.0..60.0f64, -3.0..3.0f64), 0..41),
+        e in -2.0..2.0f64,
+    ) {
+        let (omega, bias): (Vec<f64>, Vec<f64>) = wb.into_iter().unzip();
+        let mut fast = vec![f64::NAN; omega.len()];
+        let mut base = vec![f64::NAN; omega.len()];
+        sigmoid_into(&omega, &bias, e, &mut fast);
+        sigmoid_into_baseline(&omega, &bias, e, &mut base);
+        for i in 0..omega.len() {
+            let scalar = sigmoid(omega[i] * e + bias[i]);
+            prop_assert_eq!(fast[i].to_bits(), scalar.to_bits(), "neuron {} of {}", i, omega.len());
+            prop_assert_eq!(base[i].to_bits(), scalar.to_bits(), "neuron {} of {}", i, omega.len());
+        }
     }
 }
 

@@ -69,6 +69,12 @@ pub const SUBSTEP_STIFFNESS: f64 = 0.25;
 /// relative to the step's change of x2, is at most this or RK4's estimate (module docs).
 pub const EXPONENTIAL_ERROR_FLOOR: f64 = 1e-10;
 
+/// The larger of a and b (b if either is NaN).
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
 /// Most sub-steps per `update` (bounds the work per control step).
 pub const MAX_SUBSTEPS: usize = 1024;
 
@@ -314,7 +320,6 @@ impl ArctanTd {
     /// One update by the exponential integrator (module docs), or `None` where the TD is too far
     /// from its linear regime for it (then RK4 takes the step). `dt` is finite and > 0.
     #[inline]
-    #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x <= limit)` is meant: a NaN goes to RK4
     fn exponential_update(&mut self, dt: f64, v: f64) -> Option<(f64, f64)> {
         if self.rk4_only {
             return None;
@@ -327,9 +332,10 @@ impl ArctanTd {
         let m = (v - v0) / dt;
         let (e1, x2) = (self.x1 - v0, self.x2);
         let (u0, w0) = (self.p.b1 * e1, self.b2_over_r * x2);
-        let y0 = u0.abs().max(w0.abs());
-        // (a NaN compares false: RK4 then takes the step and propagates it as before)
-        if !(y0 <= hsv_math::ATAN_FAST_LIMIT) {
+        // (a NaN passes these tests and propagates into x1, x2, as it does through RK4; `larger`
+        // is one instruction where f64::max, which must return the number beside a NaN, is four)
+        let y0 = larger(u0.abs(), w0.abs());
+        if y0 > hsv_math::ATAN_FAST_LIMIT {
             return None;
         }
         let n0 = self.remainder(u0, w0);
@@ -338,9 +344,9 @@ impl ArctanTd {
         let p1 = c.phi[0] * e1 + c.phi[1] * x2 - c.d0[0] * m + c.g0[0] * n0;
         let p2 = c.phi[2] * e1 + c.phi[3] * x2 - c.d0[1] * m + c.g0[1] * n0;
         let (u1, w1) = (self.p.b1 * p1, self.b2_over_r * p2);
-        let y = y0.max(u1.abs()).max(w1.abs());
-        let change = (u1 - u0).abs().max((w1 - w0).abs()).max(y * c.rho_h);
-        if !(y <= hsv_math::ATAN_FAST_LIMIT && change <= c.limit) {
+        let y = larger(y0, larger(u1.abs(), w1.abs()));
+        let change = larger(larger((u1 - u0).abs(), (w1 - w0).abs()), y * c.rho_h);
+        if y > hsv_math::ATAN_FAST_LIMIT || change > c.limit {
             return None;
         }
         let dn = self.remainder(u1, w1) - n0;
@@ -716,5 +722,21 @@ mod tests {
             max_dev > 0.0,
             "the two integrators gave identical bits: one path is not run"
         );
+    }
+
+    /// A NaN input propagates into the state on either integrator (the engine's finiteness check
+    /// then stops the run), instead of being swallowed by the exponential path's tests.
+    #[test]
+    fn a_nan_input_propagates_on_both_integrators() {
+        for rk4 in [false, true] {
+            let mut d = td(TdParams::default());
+            if rk4 {
+                d = d.rk4_only();
+            }
+            d.reset(0.01);
+            d.update(1e-3, 0.01);
+            assert!(d.update(1e-3, f64::NAN).is_nan(), "rk4 only: {rk4}");
+            assert!(d.value().is_nan(), "rk4 only: {rk4}");
+        }
     }
 }

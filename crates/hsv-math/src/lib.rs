@@ -18,7 +18,7 @@
 //! | function | where the fast path applies | max error there | elsewhere |
 //! |---|---|---|---|
 //! | [`exp`] | \|x\| ≤ 708 | 2 ulp | `f64::exp` |
-//! | [`exp_clamped`] | \|x\| ≤ 708 | 2 ulp | 0 below −708, e^708 above |
+//! | [`exp_clamped`], [`gaussian_into`] (each element) | \|x\| ≤ 708 | 2 ulp | 0 below −708, e^708 above |
 //! | [`sigmoid`], [`sigmoid_into`] | \|z\| ≤ 708 | 4 ulp | exactly 0 or 1 (within 3.4·10⁻³⁰⁸) |
 //! | [`atan`] | \|y\| ≤ 1/16 | 1 ulp | `f64::atan` |
 //! | [`atan_remainder`] (atan y − y) | \|y\| ≤ 1/16 | 4 ulp of atan y − y | `f64::atan(y) − y` |
@@ -154,46 +154,96 @@ pub fn sigmoid_into(omega: &[f64], bias: &[f64], e: f64, out: &mut [f64]) {
     let (omega, bias, out) = (&omega[..n], &bias[..n], &mut out[..n]);
     #[cfg(target_arch = "x86_64")]
     if n >= 4 && std::arch::is_x86_feature_detected!("avx2") {
-        // whole blocks of four, then the last four neurons again if n is not a multiple of four
-        // (the overlap gets the same bits twice): the vector loop takes every neuron, where a
-        // loop's remainder would be scalar (and a padded copy stalls on store forwarding)
-        let main = n - n % 4;
         #[allow(unsafe_code)]
-        // SAFETY: `layer_avx2` is safe Rust compiled with AVX2 enabled; the only requirement of
-        // calling it is that the processor has AVX2, checked above.
-        unsafe {
-            layer_avx2(&omega[..main], &bias[..main], e, &mut out[..main]);
-            if main < n {
-                layer_avx2(&omega[n - 4..], &bias[n - 4..], e, &mut out[n - 4..]);
-            }
-        }
+        // SAFETY: `sigmoid_layer_avx2` is safe Rust compiled with AVX2 enabled; the only
+        // requirement of calling it is that the processor has AVX2, checked above.
+        blocks_of_four(n, |r| unsafe {
+            sigmoid_layer_avx2(&omega[r.clone()], &bias[r.clone()], e, &mut out[r])
+        });
         return;
     }
-    layer(omega, bias, e, out);
-}
-
-/// [`layer`] compiled with AVX2 (four lanes); not inlined, so that the last block of four runs
-/// through the vector loop too (inlined, its constant length would be unrolled into scalar code).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline(never)]
-#[allow(unsafe_code)] // the attribute makes the function unsafe to call; its body is safe Rust
-unsafe fn layer_avx2(omega: &[f64], bias: &[f64], e: f64, out: &mut [f64]) {
-    layer(omega, bias, e, out);
-}
-
-/// h_i = σ(ω_i e + b_i), one loop for the vectoriser.
-#[inline(always)]
-fn layer(omega: &[f64], bias: &[f64], e: f64, out: &mut [f64]) {
-    for ((h, w), b) in out.iter_mut().zip(omega).zip(bias) {
-        *h = sigmoid(w * e + b);
-    }
+    sigmoid_layer(omega, bias, e, out);
 }
 
 /// [`sigmoid_into`] on the baseline's two lanes (SSE2) whatever the processor: the reference of
 /// the test that the AVX2 path gives the same bits.
 pub fn sigmoid_into_baseline(omega: &[f64], bias: &[f64], e: f64, out: &mut [f64]) {
-    layer(omega, bias, e, out);
+    sigmoid_layer(omega, bias, e, out);
+}
+
+/// The RBF layer h_i = exp(−(e − c_i)² · k) for i = 0..n into `out` ([`exp_clamped`]: within 2 ulp
+/// of `f64::exp`, exactly 0 where the exponent is below −708), k = 1/(2 width²), as one loop the
+/// compiler vectorises, four lanes where the processor has AVX2, with the same bits either way
+/// (as [`sigmoid_into`]). `centres` and `out` have the same length (the shorter wins).
+#[inline]
+pub fn gaussian_into(centres: &[f64], k: f64, e: f64, out: &mut [f64]) {
+    let n = out.len().min(centres.len());
+    let (centres, out) = (&centres[..n], &mut out[..n]);
+    #[cfg(target_arch = "x86_64")]
+    if n >= 4 && std::arch::is_x86_feature_detected!("avx2") {
+        #[allow(unsafe_code)]
+        // SAFETY: as in `sigmoid_into`: safe Rust compiled with AVX2, which is checked above.
+        blocks_of_four(n, |r| unsafe {
+            gaussian_layer_avx2(&centres[r.clone()], k, e, &mut out[r])
+        });
+        return;
+    }
+    gaussian_layer(centres, k, e, out);
+}
+
+/// [`gaussian_into`] on the baseline's two lanes whatever the processor (the test's reference).
+pub fn gaussian_into_baseline(centres: &[f64], k: f64, e: f64, out: &mut [f64]) {
+    gaussian_layer(centres, k, e, out);
+}
+
+/// Runs `layer` over 0..n in whole blocks of four, then over the last four again if n is not a
+/// multiple of four (n ≥ 4; the overlap gets the same bits twice). So the vector loop takes every
+/// element, where a loop's remainder would be scalar (and a padded copy stalls on store
+/// forwarding).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn blocks_of_four(n: usize, mut layer: impl FnMut(std::ops::Range<usize>)) {
+    let main = n - n % 4;
+    layer(0..main);
+    if main < n {
+        layer(n - 4..n);
+    }
+}
+
+/// h_i = σ(ω_i e + b_i), one loop for the vectoriser.
+#[inline(always)]
+fn sigmoid_layer(omega: &[f64], bias: &[f64], e: f64, out: &mut [f64]) {
+    for ((h, w), b) in out.iter_mut().zip(omega).zip(bias) {
+        *h = sigmoid(w * e + b);
+    }
+}
+
+/// h_i = exp(−(e − c_i)² k), one loop for the vectoriser.
+#[inline(always)]
+fn gaussian_layer(centres: &[f64], k: f64, e: f64, out: &mut [f64]) {
+    for (h, c) in out.iter_mut().zip(centres) {
+        let d = e - c;
+        *h = exp_clamped(-d * d * k);
+    }
+}
+
+/// The layers compiled with AVX2 (four lanes); not inlined, so that the last block of four runs
+/// through the vector loop too (inlined, its constant length would be unrolled into scalar code).
+/// The attribute makes them unsafe to call; their bodies are safe Rust.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+#[allow(unsafe_code)]
+unsafe fn sigmoid_layer_avx2(omega: &[f64], bias: &[f64], e: f64, out: &mut [f64]) {
+    sigmoid_layer(omega, bias, e, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+#[allow(unsafe_code)]
+unsafe fn gaussian_layer_avx2(centres: &[f64], k: f64, e: f64, out: &mut [f64]) {
+    gaussian_layer(centres, k, e, out);
 }
 
 /// atan(y) within 1 ulp of `f64::atan` for \|y\| ≤ 1/16 (its Taylor series to y¹⁵, to y⁹ below 2⁻⁷; the first

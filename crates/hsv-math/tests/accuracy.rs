@@ -4,7 +4,8 @@
 
 use hsv_math::{
     ATAN_FAST_LIMIT, ATAN_IDENTITY_LIMIT, EXP_FAST_LIMIT, SIN_COS_FAST_LIMIT, atan, atan_remainder,
-    exp, sigmoid, sigmoid_into, sigmoid_into_baseline, sin_cos,
+    exp, exp_clamped, gaussian_into, gaussian_into_baseline, sigmoid, sigmoid_into,
+    sigmoid_into_baseline, sin_cos,
 };
 use proptest::prelude::*;
 
@@ -210,6 +211,29 @@ proptest! {
             let scalar = sigmoid(omega[i] * e + bias[i]);
             prop_assert_eq!(fast[i].to_bits(), scalar.to_bits(), "neuron {} of {}", i, omega.len());
             prop_assert_eq!(base[i].to_bits(), scalar.to_bits(), "neuron {} of {}", i, omega.len());
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(hsv_testkit::config(hsv_testkit::cases(500)))]
+
+    /// The RBF layer likewise: every Gaussian the bits of the scalar `exp_clamped`, on both paths.
+    #[test]
+    fn prop_gaussian_layer_is_the_scalar_exp_bit_for_bit(
+        centres in proptest::collection::vec(-3.0..3.0f64, 0..41),
+        k in 0.01..1e4f64,
+        e in -3.0..3.0f64,
+    ) {
+        let mut fast = vec![f64::NAN; centres.len()];
+        let mut base = vec![f64::NAN; centres.len()];
+        gaussian_into(&centres, k, e, &mut fast);
+        gaussian_into_baseline(&centres, k, e, &mut base);
+        for (i, c) in centres.iter().enumerate() {
+            let d = e - c;
+            let scalar = exp_clamped(-d * d * k);
+            prop_assert_eq!(fast[i].to_bits(), scalar.to_bits(), "centre {} of {}", i, centres.len());
+            prop_assert_eq!(base[i].to_bits(), scalar.to_bits(), "centre {} of {}", i, centres.len());
         }
     }
 }

@@ -157,10 +157,8 @@ impl FeatureMap for GaussianFeatures {
         self.centres.len()
     }
     fn eval(&self, e: f64, out: &mut [f64]) {
-        for (h, c) in out.iter_mut().zip(&self.centres) {
-            let d = e - c;
-            *h = hsv_math::exp_clamped(-d * d * self.inv_two_width_sq);
-        }
+        // one vectorised loop (four lanes with AVX2, the same bits either way; hsv-math)
+        hsv_math::gaussian_into(&self.centres, self.inv_two_width_sq, e, out);
     }
 }
 

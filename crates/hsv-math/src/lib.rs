@@ -6,9 +6,10 @@
 //! Every function is plain, portable Rust: no fused multiply-add (on baseline x86-64
 //! `f64::mul_add` is a library call), no table, and no branch in the batched forms, so that a
 //! loop over a slice vectorises with the baseline SSE2 (two lanes). The one exception to "no
-//! target features" is the ELM's layer [`sigmoid_into`], which runs the same loop compiled for
-//! AVX2 (four lanes) where the processor has it, detected at run time: its only `unsafe` is that
-//! call, whose one requirement (the processor has AVX2) is checked before it. Each lane performs
+//! target features" are the ELM's and the RBF's layers, [`sigmoid_into`] and [`gaussian_into`],
+//! which run the same loop compiled for AVX2 (four lanes) where the processor has it, detected at
+//! run time: their only `unsafe` is that call, whose one requirement (the processor has AVX2) is
+//! checked before it. Each lane performs
 //! the same IEEE operations in the same order on either path, so the results are deterministic:
 //! the same input gives the same bits on every x86-64 machine (tested, and `trace.csv` of a
 //! 100 s SMPC+ELM flight compared byte for byte).

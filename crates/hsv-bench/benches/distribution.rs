@@ -84,9 +84,14 @@ fn main() {
         };
         let sim = endless(&s, usize::MAX / 4).expect("the Case 1 loop builds");
         let (plant, controller, _) = sim.into_parts();
+        // the sample buffer written once before the run, so that no page of it is first touched
+        // (a page fault, ≈ 1 per 1024 samples) between two timed steps
+        let mut ns = Vec::with_capacity(steps);
+        ns.resize(steps, u32::MAX);
+        ns.clear();
         let timed = Timed {
             inner: controller,
-            ns: Vec::with_capacity(steps),
+            ns,
         };
         let mut sim = hsv_sim::Simulation::new(
             plant,

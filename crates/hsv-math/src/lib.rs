@@ -304,6 +304,57 @@ fn atan_series_tail(y: f64) -> f64 {
     y * t * p
 }
 
+/// The matrix exponential e^M of a small dense matrix (the exact discretisations of linear
+/// systems: the tracking differentiator's exponential integrator, the reference filter): scaling
+/// and squaring of the Taylor series, M scaled by 2⁻ˢ to an ∞-norm ≤ 1/2, 24 terms summed by
+/// Horner's scheme (the truncation is below 10⁻³⁰ relative), then s squarings (each loses at most
+/// a few ulp of the largest entries). For finite M; once per step length, not per step.
+pub fn expm<const N: usize>(m: &[[f64; N]; N]) -> [[f64; N]; N] {
+    let norm = m
+        .iter()
+        .map(|row| row.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let mut squarings = 0;
+    let mut scale = 1.0;
+    while norm * scale > 0.5 && squarings < 2000 {
+        scale *= 0.5;
+        squarings += 1;
+    }
+    let mut x = *m;
+    for row in &mut x {
+        for v in row.iter_mut() {
+            *v *= scale;
+        }
+    }
+    let mul = |a: &[[f64; N]; N], b: &[[f64; N]; N]| {
+        let mut c = [[0.0_f64; N]; N];
+        for i in 0..N {
+            for k in 0..N {
+                for j in 0..N {
+                    c[i][j] += a[i][k] * b[k][j];
+                }
+            }
+        }
+        c
+    };
+    // I + X(I + X/2 (I + X/3 (…))), from the term of highest order down
+    let mut e = [[0.0_f64; N]; N];
+    for k in (1..=24).rev() {
+        let mut t = mul(&x, &e);
+        for (i, row) in t.iter_mut().enumerate() {
+            for v in row.iter_mut() {
+                *v /= k as f64;
+            }
+            row[i] += 1.0;
+        }
+        e = t;
+    }
+    for _ in 0..squarings {
+        e = mul(&e, &e);
+    }
+    e
+}
+
 /// (sin x, cos x), each within 1 ulp of `f64::sin_cos` for \|x\| ≤ 1/2 rad (Taylor series to x¹⁵
 /// and x¹⁴; the first omitted terms are below 10⁻¹⁸ relative), `f64::sin_cos` elsewhere.
 #[inline]

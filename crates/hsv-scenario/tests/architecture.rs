@@ -97,12 +97,13 @@ fn the_engine_knows_only_hsv_core() {
             "hsv-sim depends on {forbidden}:\n{d}"
         );
     }
-    // and on no other internal crate than hsv-core
+    // and on no other internal crate than hsv-core and the leaf hsv-math (its expm discretises the
+    // reference filter)
     for line in d.lines() {
         let name = line.split(['=', '.']).next().unwrap_or("").trim();
         assert!(
-            !name.starts_with("hsv-") || name == "hsv-core",
-            "hsv-sim depends on {name}: the engine may only know hsv-core"
+            !name.starts_with("hsv-") || name == "hsv-core" || name == "hsv-math",
+            "hsv-sim depends on {name}: the engine may only know hsv-core and hsv-math"
         );
     }
 }

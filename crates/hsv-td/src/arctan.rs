@@ -197,9 +197,7 @@ impl Exponential {
         limit: 0.0,
     };
 
-    /// The coefficients of A = [[0, 1], [−k1, −k2]] over h > 0 (finite): scaling and squaring
-    /// of the augmented matrix's Taylor series (scaled to a norm ≤ 1/2, 24 terms: the truncation
-    /// is below 10⁻³⁰ relative; each squaring loses at most a few ulp).
+    /// The coefficients of A = [[0, 1], [−k1, −k2]] over h > 0 (finite), by [`hsv_math::expm`].
     fn new(k1: f64, k2: f64, h: f64, rho_h: f64, limit: f64) -> Exponential {
         const N: usize = 6;
         let mut m = [[0.0_f64; N]; N];
@@ -209,48 +207,7 @@ impl Exponential {
         for i in 0..4 {
             m[i][i + 2] = h;
         }
-        let norm = m
-            .iter()
-            .map(|row| row.iter().map(|x| x.abs()).sum::<f64>())
-            .fold(0.0, f64::max);
-        let mut squarings = 0;
-        let mut scale = 1.0;
-        while norm * scale > 0.5 && squarings < 2000 {
-            scale *= 0.5;
-            squarings += 1;
-        }
-        for row in &mut m {
-            for x in row.iter_mut() {
-                *x *= scale;
-            }
-        }
-        let mul = |a: &[[f64; N]; N], b: &[[f64; N]; N]| {
-            let mut c = [[0.0_f64; N]; N];
-            for i in 0..N {
-                for k in 0..N {
-                    for j in 0..N {
-                        c[i][j] += a[i][k] * b[k][j];
-                    }
-                }
-            }
-            c
-        };
-        // e^X = I + X + X²/2! + …, summed from the term of highest order down (Horner:
-        // I + X(I + X/2 (I + X/3 (…))))
-        let mut e = [[0.0_f64; N]; N];
-        for k in (1..=24).rev() {
-            let mut t = mul(&m, &e);
-            for (i, row) in t.iter_mut().enumerate() {
-                for x in row.iter_mut() {
-                    *x /= k as f64;
-                }
-                row[i] += 1.0;
-            }
-            e = t;
-        }
-        for _ in 0..squarings {
-            e = mul(&e, &e);
-        }
+        let e = hsv_math::expm(&m);
         Exponential {
             h,
             phi: [e[0][0], e[0][1], e[1][0], e[1][1]],

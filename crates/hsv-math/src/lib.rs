@@ -32,7 +32,8 @@
 //! correct everywhere; non-finite inputs give what `std` gives (NaN stays NaN).
 //!
 //! # Method
-//! - exp: x = n ln 2 + r with n = round(x / ln 2) (the 1.5·2⁵² shifter, so that n is also read
+//! - exp: for \|x\| ≤ 1/16 (the atmosphere near h₀) its Taylor polynomial of degree 9 directly;
+//!   beyond, x = n ln 2 + r with n = round(x / ln 2) (the 1.5·2⁵² shifter, so that n is also read
 //!   from the bits) and ln 2 split in two (Cody–Waite: n·ln2_hi is exact for \|n\| < 2¹¹), so
 //!   \|r\| ≤ ln 2 / 2; e^r by its Taylor polynomial of degree 13 (truncation below 6·10⁻¹⁸
 //!   relative), evaluated by Estrin's scheme (a short dependency chain); 2ⁿ built from its bits.
@@ -108,11 +109,32 @@ fn exp_core(x: f64) -> f64 {
 /// e^x, within 2 ulp of `f64::exp` (module docs); `f64::exp` itself for \|x\| > 708 and NaN.
 #[inline]
 pub fn exp(x: f64) -> f64 {
-    if x.abs() <= EXP_FAST_LIMIT {
+    let a = x.abs();
+    if a <= EXP_SMALL_LIMIT {
+        exp_small(x)
+    } else if a <= EXP_FAST_LIMIT {
         exp_core(x)
     } else {
         x.exp()
     }
+}
+
+/// Arguments with \|x\| up to this (1/16) take [`exp`]'s short path: no range reduction, the
+/// Taylor polynomial of degree 9 (truncation below 3·10⁻¹⁹ relative). The atmosphere's exponent
+/// (h₀ − h)/H_s is there while the altitude is within 1 300 ft of h₀.
+pub const EXP_SMALL_LIMIT: f64 = 0.0625;
+
+/// e^x for \|x\| ≤ 1/16 by its Taylor polynomial of degree 9, Estrin's scheme (a dependency chain
+/// of depth 5, with no range reduction and no scaling on it).
+#[inline(always)]
+fn exp_small(x: f64) -> f64 {
+    let c = &INV_FACT;
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let q0 = (c[0] + c[1] * x) + (c[2] + c[3] * x) * x2;
+    let q1 = (c[4] + c[5] * x) + (c[6] + c[7] * x) * x2;
+    let q2 = c[8] + c[9] * x;
+    q0 + (q1 + q2 * x4) * x4
 }
 
 /// e^x, branch-free (for vectorised loops): within 2 ulp of `f64::exp` for \|x\| ≤ 708; exactly

@@ -3,9 +3,9 @@
 //! a dense deterministic sweep of each range.
 
 use hsv_math::{
-    ATAN_FAST_LIMIT, ATAN_IDENTITY_LIMIT, EXP_FAST_LIMIT, SIN_COS_FAST_LIMIT, atan, atan_remainder,
-    exp, exp_clamped, gaussian_into, gaussian_into_baseline, sigmoid, sigmoid_into,
-    sigmoid_into_baseline, sin_cos,
+    ATAN_FAST_LIMIT, ATAN_IDENTITY_LIMIT, EXP_FAST_LIMIT, EXP_SMALL_LIMIT, SIN_COS_FAST_LIMIT,
+    atan, atan_remainder, exp, exp_clamped, gaussian_into, gaussian_into_baseline, sigmoid,
+    sigmoid_into, sigmoid_into_baseline, sin_cos,
 };
 use proptest::prelude::*;
 
@@ -136,6 +136,11 @@ proptest! {
     }
 
     #[test]
+    fn prop_exp_within_2_ulp_on_its_short_path(x in -EXP_SMALL_LIMIT..EXP_SMALL_LIMIT) {
+        check_exp(x)?;
+    }
+
+    #[test]
     fn prop_exp_within_2_ulp_near_zero(x in log_uniform(-17.0, 0.0)) {
         check_exp(x)?;
     }
@@ -252,6 +257,7 @@ fn sweep(lo: f64, hi: f64, n: usize, check: fn(f64) -> Result<(), TestCaseError>
 fn dense_sweeps_of_every_fast_interval() {
     sweep(-EXP_FAST_LIMIT, EXP_FAST_LIMIT, 400_000, check_exp);
     sweep(-1.0, 1.0, 400_000, check_exp);
+    sweep(-EXP_SMALL_LIMIT, EXP_SMALL_LIMIT, 400_000, check_exp);
     sweep(-60.0, 60.0, 400_000, check_sigmoid);
     sweep(-ATAN_FAST_LIMIT, ATAN_FAST_LIMIT, 400_000, check_atan);
     sweep(

@@ -26,7 +26,9 @@
 mod arctan;
 mod first_order;
 
-pub use arctan::{ArctanTd, CheckedTdParams, MAX_SUBSTEPS, SUBSTEP_STIFFNESS, TdParams};
+pub use arctan::{
+    ArctanTd, CheckedTdParams, EXPONENTIAL_ERROR_FLOOR, MAX_SUBSTEPS, SUBSTEP_STIFFNESS, TdParams,
+};
 pub use first_order::{DEFAULT_TAU, FirstOrderDiff};
 
 /// Errors of this crate: a parameter outside its range (the run cannot start).

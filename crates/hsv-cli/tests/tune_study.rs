@@ -55,25 +55,27 @@ pareto = false
     p
 }
 
+/// `hsv tune-study MANIFEST --out OUT --results results.md EXTRA…` in `dir`, which must succeed.
+fn study(dir: &Path, manifest: &str, out: &str, extra: &[&str]) {
+    let mut args = vec![
+        "tune-study",
+        manifest,
+        "--out",
+        out,
+        "--results",
+        "results.md",
+    ];
+    args.extend_from_slice(extra);
+    let r = hsv(dir, &args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+}
+
 #[test]
 fn the_study_writes_its_section_figures_and_record_and_redraws_them_alike() {
     let dir = scratch("ok");
     let m = manifest(&dir).display().to_string();
     std::fs::write(dir.join("results.md"), "# Results\n\nkept text\n").unwrap();
-    let r = hsv(
-        &dir,
-        &[
-            "tune-study",
-            &m,
-            "--out",
-            "out",
-            "--results",
-            "results.md",
-            "--jobs",
-            "2",
-        ],
-    );
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    study(&dir, &m, "out", &["--jobs", "2"]);
     let md = std::fs::read_to_string(dir.join("results.md")).unwrap();
     assert!(md.starts_with("# Results\n\nkept text\n"));
     for needle in [
@@ -97,40 +99,11 @@ fn the_study_writes_its_section_figures_and_record_and_redraws_them_alike() {
         assert!(dir.join(f).is_file(), "{f}");
     }
     // redrawn from the record: the same section
-    let again = hsv(
-        &dir,
-        &[
-            "tune-study",
-            &m,
-            "--out",
-            "out",
-            "--results",
-            "results.md",
-            "--from-record",
-        ],
-    );
-    assert!(
-        again.status.success(),
-        "{}",
-        String::from_utf8_lossy(&again.stderr)
-    );
+    study(&dir, &m, "out", &["--from-record"]);
     assert_eq!(std::fs::read_to_string(dir.join("results.md")).unwrap(), md);
 
     // a variant has its own section beside the first, and its own figures
-    let v = hsv(
-        &dir,
-        &[
-            "tune-study",
-            &m,
-            "--variant",
-            "slow",
-            "--out",
-            "out-slow",
-            "--results",
-            "results.md",
-        ],
-    );
-    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
+    study(&dir, &m, "out-slow", &["--variant", "slow"]);
     let md2 = std::fs::read_to_string(dir.join("results.md")).unwrap();
     assert!(md2.contains(&md[md.find("<!-- tuning:begin").unwrap()..]));
     assert!(md2.contains("<!-- tuning-slow:begin") && md2.contains("— 50 Hz control"));

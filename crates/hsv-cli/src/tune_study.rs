@@ -14,7 +14,9 @@ use anyhow::{Context, Result};
 use clap::Args;
 use hsv_report::{Figure, Panel, Series, render};
 use hsv_tune::compare::{CompareOptions, Comparison, Verdict, compare, resolution_warning};
-use hsv_tune::procedure::{MethodResult, StudyOptions, StudyRecord, pareto_front, run_study};
+use hsv_tune::procedure::{
+    MethodResult, SeedResult, StudyOptions, StudyRecord, pareto_front, run_study,
+};
 use hsv_tune::stats::quantile;
 
 use crate::report::{Section, write_section};
@@ -187,6 +189,28 @@ fn fmt_cost(x: f64) -> String {
     }
 }
 
+/// A seed's best J: its run's J, marked † when the best misses a feasibility floor (its search
+/// cost then held J + F_inf, [`hsv_tune::CostWeights::infeasible`]).
+fn fmt_best(x: &SeedResult) -> String {
+    if x.feasible == Some(false) && x.best_cost < 1e6 {
+        format!(
+            "{}†",
+            fmt_cost(x.best_cost - hsv_tune::CostWeights::default().infeasible)
+        )
+    } else {
+        fmt_cost(x.best_cost)
+    }
+}
+
+/// Per method with a feasibility check: how many seeds' bests meet every floor, and how many
+/// completed candidates of the searches missed one.
+fn feasibility_of(m: &MethodResult) -> (usize, usize) {
+    (
+        m.seeds.iter().filter(|x| x.feasible == Some(true)).count(),
+        m.seeds.iter().map(|x| x.infeasible).sum(),
+    )
+}
+
 fn fmt_g(x: f64) -> String {
     hsv_report::number(x)
 }
@@ -211,16 +235,21 @@ fn summary_lines(r: &StudyRecord) -> String {
     for m in &r.methods {
         let simulated: f64 = m.seeds.iter().map(|x| x.simulated_s).sum();
         let pruned: usize = m.seeds.iter().map(|x| x.pruned).sum();
+        let feasible = if r.floors.is_some() {
+            let (ok, bad) = feasibility_of(m);
+            format!(
+                ", bests feasible {ok}/{}, {bad} completed candidates infeasible",
+                m.seeds.len()
+            )
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             s,
-            "{:28} searches: {:.0} s of flight simulated, {pruned} candidates pruned (best J per seed: {})",
+            "{:28} searches: {:.0} s of flight simulated, {pruned} candidates pruned{feasible} (best J per seed: {})",
             m.label,
             simulated,
-            m.seeds
-                .iter()
-                .map(|x| fmt_cost(x.best_cost))
-                .collect::<Vec<_>>()
-                .join(", ")
+            m.seeds.iter().map(fmt_best).collect::<Vec<_>>().join(", ")
         );
     }
     s
@@ -323,9 +352,30 @@ same altitude accuracy with a smoother elevator.\n"
         let _ = writeln!(s, "![{f}]({}/{f}.png)\n", fig_dir.display());
     }
     let _ = writeln!(s, "### Boxes and edges\n");
+    if let Some(f) = &r.floors {
+        let _ = writeln!(
+            s,
+            "The searches judged feasibility (docs/tuning.md §12): a completed candidate with a limit \
+cycle, a delay margin below {d} control periods or a disk margin α below {a:.3} at an input, or an \
+input clipped in more than {sat} % of the steps, cost J + F_inf (F_inf = {inf}) and ranked after \
+every feasible one; only feasible candidates were kept for the fronts. \"bests feasible\" counts the \
+seeds whose best met every floor, \"infeasible\" the completed candidates of all searches that did \
+not.\n",
+            d = f.delay_periods,
+            a = f.disk_alpha,
+            sat = f.max_saturated_fraction * 100.0,
+            inf = fmt_g(hsv_tune::CostWeights::default().infeasible),
+        );
+    }
+    let extra = if r.floors.is_some() {
+        (" bests feasible | infeasible |", "---|---|")
+    } else {
+        ("", "")
+    };
     let _ = writeln!(
         s,
-        "| method | tuned on | dimensions | box widened (first seed) | seeds whose best is on an edge | best seed |\n|---|---|---|---|---|---|"
+        "| method | tuned on | dimensions | box widened (first seed) | seeds whose best is on an edge | best seed |{}\n|---|---|---|---|---|---|{}",
+        extra.0, extra.1
     );
     for m in &r.methods {
         let changed: Vec<String> = m
@@ -348,7 +398,7 @@ same altitude accuracy with a smoother elevator.\n"
             .unwrap_or("no widening");
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} ({}) | {} | {} |",
+            "| {} | {} | {} | {} ({}) | {} | {} |{}",
             m.label,
             m.tuned_on,
             m.final_box.len(),
@@ -363,7 +413,13 @@ same altitude accuracy with a smoother elevator.\n"
             } else {
                 on_edge.join("; ")
             },
-            m.best_seed
+            m.best_seed,
+            if r.floors.is_some() {
+                let (ok, bad) = feasibility_of(m);
+                format!(" {ok}/{} | {bad} |", m.seeds.len())
+            } else {
+                String::new()
+            }
         );
     }
     let _ = writeln!(s, "\n{}", marks.end);

@@ -45,6 +45,11 @@ params = ["controller.tsmc.v.k=0.2:1:log"]
 title = "50 Hz control"
 set = ["run.control-period-s=0.02"]
 pareto = false
+
+[variants.floors]
+title = "with the flight floors"
+feasibility = true
+pareto = false
 "#,
         c1 = s.join("case1-nominal.toml").display(),
         c1a = s.join("case1-actuators.toml").display(),
@@ -120,6 +125,25 @@ fn the_study_writes_its_section_figures_and_record_and_redraws_them_alike() {
     assert!(md2.contains(&md[md.find("<!-- tuning:begin").unwrap()..]));
     assert!(md2.contains("<!-- tuning-slow:begin") && md2.contains("— 50 Hz control"));
     assert!(dir.join("figures/pareto-slow-case1.png").is_file());
+
+    // with the feasibility floors: the record holds them and each seed's verdict, the section
+    // says what they are and counts, per method, the feasible bests and the infeasible candidates
+    let err = study(&dir, &m, "out-floors", &["--variant", "floors"]);
+    let md3 = std::fs::read_to_string(dir.join("results.md")).unwrap();
+    let floors = &md3[md3.find("<!-- tuning-floors:begin").unwrap()..];
+    for needle in [
+        "The searches judged feasibility (docs/tuning.md §12)",
+        "| best seed | bests feasible | infeasible |",
+    ] {
+        assert!(floors.contains(needle), "{needle}\n{floors}");
+    }
+    assert!(err.contains(" infeasible"), "{err}");
+    let record = std::fs::read_to_string(dir.join("out-floors/study.json")).unwrap();
+    assert!(record.contains("\"disk_alpha\""), "{record}");
+    assert!(
+        record.contains("\"feasible\": true") || record.contains("\"feasible\": false"),
+        "no seed was judged:\n{record}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -57,6 +57,11 @@ pub struct TuneArgs {
     /// Fly every candidate to its end (no exact pruning; the selection is the same either way).
     #[arg(long)]
     pub no_prune: bool,
+    /// Judge every completed candidate against the flight floors (no limit cycle, delay margin ≥ 2
+    /// control periods, disk margin α ≥ 2/3 at each input; docs/tuning.md §12): a candidate that
+    /// misses one costs J + 10⁵ and ranks after every one that meets them.
+    #[arg(long)]
+    pub feasibility: bool,
     /// Seed of the candidate generator.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -302,6 +307,9 @@ pub fn tune_cmd_with(args: TuneArgs, stop: Arc<AtomicBool>) -> Result<ExitCode> 
         prune: !args.no_prune,
         keep: 1,
         stop: stop.clone(),
+        floors: args
+            .feasibility
+            .then_some(crate::feasibility::Floors::DEFAULT),
     };
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("results/tune").join(format!("{}.tuned.toml", stem(&args.scenario)))

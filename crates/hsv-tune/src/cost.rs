@@ -39,6 +39,11 @@
 //! survived, so a search can climb out of an unstable region. A rejected candidate has t_end = 0
 //! (J = 2e6); a completed run with non-finite metrics has t_end = t_final (J = 1e6).
 //!
+//! Where a study judges feasibility (`feasibility = true`, [`crate::feasibility`]: no limit cycle,
+//! stability-margin floors at each input), a completed run that misses a floor costs
+//! J + F_inf, F_inf = 1e5: ranked after every feasible run and before every failed one, so that
+//! the searches, the pruning bound (B ≤ J ≤ J + F_inf) and the selections need no other change.
+//!
 //! All constants are the fields of [`CostWeights`] with these defaults.
 
 use serde::Serialize;
@@ -109,6 +114,11 @@ pub struct CostWeights {
     /// Extra failure cost for dying at t = 0, F_span, scaled by the fraction of the run not survived
     /// (default 1e6).
     pub failure_span: f64,
+    /// Added to the J of a completed run that misses a feasibility floor, F_inf (default 1e5; only
+    /// where the study judges feasibility, [`crate::feasibility`]): an infeasible candidate ranks
+    /// after every feasible one whose J is below F_inf (a J of 1e5 is an e_V RMSE of 480 ft/s,
+    /// which no run that stays in the envelope reaches) and before every failed one.
+    pub infeasible: f64,
 }
 
 impl Default for CostWeights {
@@ -123,6 +133,7 @@ impl Default for CostWeights {
             phi_rate_ref_per_s: 0.097,
             failure: 1e6,
             failure_span: 1e6,
+            infeasible: 1e5,
         }
     }
 }
@@ -164,8 +175,19 @@ impl CostWeights {
         )
     }
 
-    /// The cost of one evaluated candidate.
+    /// The cost of one evaluated candidate: J, plus F_inf when its [`Outcome::feasibility`] is
+    /// [`Verdict::Infeasible`].
     pub fn cost(&self, outcome: &Outcome) -> Cost {
+        let mut c = self.run_cost(outcome);
+        if !c.failed && matches!(outcome.feasibility, Verdict::Infeasible { .. }) {
+            c.total += self.infeasible;
+            c.infeasible = true;
+        }
+        c
+    }
+
+    /// J of the run alone (module docs), without the feasibility term.
+    fn run_cost(&self, outcome: &Outcome) -> Cost {
         let m = outcome.metrics.as_ref();
         let velocity = m.map_or(f64::NAN, |m| m.rmse_e_v_ft_s / self.e_v_ref_ft_s);
         let altitude = m.map_or(f64::NAN, |m| m.rmse_e_h_ft / self.e_h_ref_ft);
@@ -188,6 +210,7 @@ impl CostWeights {
                 delta_e_rate,
                 phi_rate,
                 failed: false,
+                infeasible: false,
             };
         }
         let survived = if outcome.t_final_s > 0.0 && outcome.t_end_s.is_finite() {
@@ -203,6 +226,7 @@ impl CostWeights {
             delta_e_rate,
             phi_rate,
             failed: true,
+            infeasible: false,
         }
     }
 }
@@ -276,6 +300,7 @@ impl CostWeights {
             delta_e_rate,
             phi_rate,
             failed: false,
+            infeasible: false,
         }
     }
 }
@@ -298,6 +323,10 @@ pub struct Cost {
     pub phi_rate: f64,
     /// Whether `total` is the failure cost.
     pub failed: bool,
+    /// Whether `total` holds the infeasibility cost F_inf ([`CostWeights::infeasible`]) on top of
+    /// the run's J.
+    #[serde(default)]
+    pub infeasible: bool,
 }
 
 /// The metrics a study keeps of a run (a subset of [`hsv_scenario::Metrics`]).
@@ -353,6 +382,43 @@ pub struct Outcome {
     pub t_final_s: f64,
     /// Metrics over the simulated part of the run (`None` when it never ran).
     pub metrics: Option<MetricsSummary>,
+    /// The feasibility verdict of a completed run, where the study judges it.
+    pub feasibility: Verdict,
+}
+
+/// A completed candidate's feasibility ([`crate::feasibility`]).
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "kebab-case", tag = "verdict")]
+pub enum Verdict {
+    /// Not judged: the study has no floors, or the run did not complete.
+    #[default]
+    Unjudged,
+    /// Every floor met.
+    Feasible,
+    /// Some floor missed; each violation named.
+    Infeasible {
+        /// The violated floors ([`crate::feasibility::Feasibility::violations`]).
+        violations: Vec<String>,
+    },
+}
+
+impl Verdict {
+    /// `true`, `false`, or empty when unjudged (the search CSV's `feasible` column).
+    pub fn label(&self) -> &'static str {
+        match self {
+            Verdict::Unjudged => "",
+            Verdict::Feasible => "true",
+            Verdict::Infeasible { .. } => "false",
+        }
+    }
+
+    /// The violations joined by `; ` (empty unless infeasible).
+    pub fn violations(&self) -> String {
+        match self {
+            Verdict::Infeasible { violations } => violations.join("; "),
+            _ => String::new(),
+        }
+    }
 }
 
 impl Outcome {

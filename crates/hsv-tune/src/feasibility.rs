@@ -1,8 +1,10 @@
 //! The feasibility check of a tuned candidate (beyond the paper, whose gains are
 //! chosen for tracking only, spec `fahv-model.md` §6.1): a candidate is **feasible** when its loop
-//! flies without a limit cycle and meets documented stability-margin floors at each input. The
-//! study (`procedure.rs`, being rewritten elsewhere) is meant to call [`feasible`] on each seed's
-//! candidates and count and report the infeasible ones; this module is the check alone.
+//! flies without a limit cycle and meets documented stability-margin floors at each input. A
+//! study with `feasibility = true` (`hsv_tune::procedure`, docs/tuning.md §12) judges every
+//! completed candidate of its searches by [`candidate_verdict`] and ranks an infeasible one after
+//! every feasible one ([`crate::CostWeights::infeasible`]); [`feasible`] is the check of one
+//! scenario.
 //!
 //! A candidate is feasible when
 //!
@@ -29,10 +31,10 @@
 use anyhow::{Context, Result};
 use hsv_scenario::Settings;
 use hsv_scenario::closed_loop::{LoopInput, LoopMargins, broken_loop, loop_margins};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The floors of [`feasible`] (module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Floors {
     /// Smallest delay margin at each input and trim \[control periods\] (default 2).
     pub delay_periods: f64,
@@ -188,13 +190,28 @@ pub fn feasible(s: &Settings) -> Result<Feasibility> {
 /// [`feasible`] with given floors.
 pub fn feasible_with(s: &Settings, floors: Floors) -> Result<Feasibility> {
     let out = hsv_scenario::run_quiet(s).with_context(|| format!("flying {}", s.name))?;
-    let m = &out.metrics;
-    let flight = FlightCheck {
-        termination: out.termination.kind().into(),
+    let flight = flight_check(out.termination.kind(), &out.metrics);
+    Ok(judge(flight, loop_checks(s)?, control_period_s(s), floors))
+}
+
+/// The flight's part of the verdict, from a run's termination kind and metrics (no run).
+pub fn flight_check(termination: &str, m: &hsv_scenario::Metrics) -> FlightCheck {
+    FlightCheck {
+        termination: termination.into(),
         limit_cycle: m.oscillation.limit_cycle,
         phi_saturated_fraction: m.phi.saturated_fraction,
         delta_e_saturated_fraction: m.delta_e_deg.saturated_fraction,
-    };
+    }
+}
+
+/// The scenario's control period \[s\] (the unit of the delay floor).
+pub fn control_period_s(s: &Settings) -> f64 {
+    s.dt * s.control_every as f64
+}
+
+/// The loop broken at each input (δe, φ) at the start and the end trim, linearised, and the
+/// figures the floors test (start δe, start φ, end δe, end φ).
+pub fn loop_checks(s: &Settings) -> Result<Vec<LoopCheck>> {
     let mut loops = Vec::new();
     for (point, v, h, t) in [
         ("start", s.trim.v, s.trim.h, 0.0),
@@ -219,7 +236,35 @@ pub fn feasible_with(s: &Settings, floors: Floors) -> Result<Feasibility> {
             loops.push(LoopCheck::of(point, input, &lm));
         }
     }
-    Ok(judge(flight, loops, s.dt * s.control_every as f64, floors))
+    Ok(loops)
+}
+
+/// The verdict of a study's candidate on a run that completed: the flight's floors first (from
+/// its metrics, free), and only when they hold the linear floors ([`loop_checks`], a few tenths
+/// of a CPU second). A loop that cannot be linearised (e.g. it does not settle at a trim) is
+/// infeasible, with the reason.
+pub fn candidate_verdict(
+    s: &Settings,
+    termination: &str,
+    m: &hsv_scenario::Metrics,
+    floors: Floors,
+) -> Feasibility {
+    let flight = flight_check(termination, m);
+    let period = control_period_s(s);
+    let first = judge(flight.clone(), Vec::new(), period, floors);
+    if !first.feasible {
+        return first;
+    }
+    match loop_checks(s) {
+        Ok(loops) => judge(flight, loops, period, floors),
+        Err(e) => {
+            let mut f = first;
+            f.feasible = false;
+            f.violations
+                .push(format!("the loop could not be linearised: {e:#}"));
+            f
+        }
+    }
 }
 
 #[cfg(test)]

@@ -62,7 +62,7 @@ pub mod tune;
 mod write;
 
 pub use cli::{SweepArgs, TuneArgs, sweep_cmd, sweep_to_csv, tune_cmd, tune_cmd_with};
-pub use cost::{Cost, CostKind, CostWeights, MetricsSummary, Outcome, Progress};
+pub use cost::{Cost, CostKind, CostWeights, MetricsSummary, Outcome, Progress, Verdict};
 pub use error::TuneError;
 pub use sample::{SearchMethod, candidates, sample_unit};
 pub use search::{ExecOptions, Execution, Observer, Problem, Search, Termination, execute};

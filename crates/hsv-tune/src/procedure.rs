@@ -30,8 +30,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::cost::{CostKind, MetricsSummary};
+use crate::cost::{CostKind, MetricsSummary, Verdict};
 use crate::error::{Result, TuneError};
+use crate::feasibility::Floors;
 use crate::sample::SearchMethod;
 use crate::space::ParamSpec;
 use crate::study::{Evaluation, Study};
@@ -120,6 +121,12 @@ pub struct Manifest {
     /// candidates flown on the other cases. The searches prune above the kept set (0: no pruning).
     #[serde(default)]
     pub pareto_per_seed: usize,
+    /// Judge every completed candidate of the searches against the floors of
+    /// [`crate::feasibility`] (no limit cycle, delay margin ≥ 2 control periods, disk margin
+    /// α ≥ 2/3 at each input): an infeasible candidate costs J + F_inf, ranks after every feasible
+    /// one and is counted per seed (default false: the paper's reproduction has no floors).
+    #[serde(default)]
+    pub feasibility: bool,
     /// The cases.
     pub cases: Vec<CaseEntry>,
     /// The methods.
@@ -136,7 +143,9 @@ pub struct Manifest {
 pub struct Variant {
     /// Appended to each case's title.
     pub title: String,
-    /// `--set` overrides applied to every case.
+    /// `--set` overrides applied to every case (default none: a variant may change only what the
+    /// searches judge, e.g. `feasibility`).
+    #[serde(default)]
     pub set: Vec<String>,
     /// The control tables of methods without a `control` of their own (relative to the manifest):
     /// e.g. the SMPC retuned on this variant, under the observers tuned on it.
@@ -145,6 +154,9 @@ pub struct Variant {
     /// Overrides the manifest's `pareto` for this variant.
     #[serde(default)]
     pub pareto: Option<bool>,
+    /// Overrides the manifest's `feasibility` for this variant.
+    #[serde(default)]
+    pub feasibility: Option<bool>,
 }
 
 fn default_method() -> String {
@@ -345,6 +357,17 @@ pub struct SeedResult {
     /// Flight time its search simulated, widening rounds included \[s\].
     #[serde(default)]
     pub simulated_s: f64,
+    /// Completed candidates of its search (the last round) that missed a feasibility floor (0
+    /// without a feasibility check).
+    #[serde(default)]
+    pub infeasible: usize,
+    /// Whether its best meets every floor (`None` without a feasibility check, or when the best
+    /// did not complete).
+    #[serde(default)]
+    pub feasible: Option<bool>,
+    /// The floors its best misses (empty when feasible or unjudged).
+    #[serde(default)]
+    pub violations: Vec<String>,
     /// The best values, per box dimension.
     pub values: Vec<(String, f64)>,
     /// The best values within 2 % of an edge (`key (low|high)`).
@@ -414,6 +437,9 @@ pub struct StudyRecord {
     /// Whether the searches pruned (exact pruning).
     #[serde(default)]
     pub prune: bool,
+    /// The feasibility floors the searches applied (`None`: no check).
+    #[serde(default)]
+    pub floors: Option<Floors>,
     /// The cost's name.
     pub cost: String,
     /// The cost's definition line.
@@ -497,6 +523,9 @@ fn apply_variant(m: &mut Manifest, path: &Path, v: &str) -> Result<()> {
     }
     if let Some(p) = var.pareto {
         m.pareto = p;
+    }
+    if let Some(f) = var.feasibility {
+        m.feasibility = f;
     }
     if let Some(c) = &var.control {
         for me in &mut m.methods {
@@ -615,13 +644,50 @@ fn kept_per_seed(m: &Manifest) -> Option<usize> {
     (m.pareto_per_seed > 0).then_some(m.pareto_per_seed)
 }
 
+/// `best J = …` of a search, with the floors its best misses when it is infeasible (its search
+/// cost then holds J + F_inf).
+fn best_of(r: &TuneRecord) -> String {
+    let b = r.best();
+    match &b.outcome.feasibility {
+        Verdict::Infeasible { violations } => format!(
+            "best J = {:.4} + F_inf, infeasible ({})",
+            b.cost.total - r.weights.infeasible,
+            violations.join("; ")
+        ),
+        _ => format!("best J = {:.4}", b.cost.total),
+    }
+}
+
+/// `k/n completed, p pruned` of a search, and with floors how many completed candidates missed one.
+fn counts_of(r: &TuneRecord, floors: bool) -> String {
+    let mut s = format!(
+        "{}/{} completed, {} pruned",
+        r.completed(),
+        r.candidates.len(),
+        r.pruned()
+    );
+    if floors {
+        let bad = r.candidates.iter().filter(|e| e.cost.infeasible).count();
+        s.push_str(&format!(", {bad} infeasible"));
+    }
+    s
+}
+
+/// The floors of the manifest's feasibility check (`None` without one).
+fn floors(m: &Manifest) -> Option<Floors> {
+    m.feasibility.then_some(Floors::DEFAULT)
+}
+
 /// The kept candidates of one seed's search ([`kept_per_seed`]), lowest J first: the same with
-/// and without pruning (a pruned candidate is never among them, docs/tuning.md §11).
+/// and without pruning (a pruned candidate is never among them, docs/tuning.md §11); with a
+/// feasibility check, the feasible ones among them (an infeasible candidate ranks after every
+/// feasible one, so the feasible of the k lowest are the k lowest feasible, or all of them).
 fn kept<'a>(m: &Manifest, r: &'a TuneRecord) -> Vec<&'a Evaluation> {
     r.ranked()
         .into_iter()
         .filter(|e| e.outcome.completed())
         .take(kept_per_seed(m).unwrap_or(usize::MAX))
+        .filter(|e| !e.cost.infeasible)
         .collect()
 }
 
@@ -643,6 +709,7 @@ fn search_seeds(run: &MethodRun<'_>, space: &[ParamSpec]) -> Result<Vec<TuneReco
     let control = Control {
         prune: m.prune && kept_per_seed(m).is_some(),
         keep: kept_per_seed(m).unwrap_or(1),
+        floors: floors(m),
         ..Control::default()
     };
     let first = if m.widen {
@@ -659,23 +726,19 @@ fn search_seeds(run: &MethodRun<'_>, space: &[ParamSpec]) -> Result<Vec<TuneReco
     };
     let final_space = first.space.clone();
     run.say(&format!(
-        "seed {}: best J = {:.4} after {} widening(s), {}/{} completed, {} pruned",
+        "seed {}: {} after {} widening(s), {}",
         first.seed,
-        first.best().cost.total,
+        best_of(&first),
         first.widenings.len(),
-        first.completed(),
-        first.candidates.len(),
-        first.pruned()
+        counts_of(&first, control.floors.is_some())
     ));
     let mut records: Vec<TuneRecord> = vec![first];
     for &seed in &m.seeds[1..] {
         let r = tune_controlled(tuning, &me.set, &final_space, &opts(seed), &control)?;
         run.say(&format!(
-            "seed {seed}: best J = {:.4}, {}/{} completed, {} pruned",
-            r.best().cost.total,
-            r.completed(),
-            r.candidates.len(),
-            r.pruned()
+            "seed {seed}: {}, {}",
+            best_of(&r),
+            counts_of(&r, control.floors.is_some())
         ));
         records.push(r);
     }
@@ -748,6 +811,16 @@ fn fly_cases(run: &MethodRun<'_>, records: &[TuneRecord]) -> Result<(Vec<SeedRes
                 completed: r.completed(),
                 pruned: r.pruned(),
                 simulated_s: r.simulated_total_s(),
+                infeasible: r.candidates.iter().filter(|e| e.cost.infeasible).count(),
+                feasible: match &r.best().outcome.feasibility {
+                    Verdict::Unjudged => None,
+                    Verdict::Feasible => Some(true),
+                    Verdict::Infeasible { .. } => Some(false),
+                },
+                violations: match &r.best().outcome.feasibility {
+                    Verdict::Infeasible { violations } => violations.clone(),
+                    _ => Vec::new(),
+                },
                 values: r.best_values(),
                 edges: r
                     .edges()
@@ -833,6 +906,7 @@ fn write_record(
         budget: m.budget,
         method: m.method.clone(),
         prune: m.prune,
+        floors: floors(m),
         cost: kind.label().to_string(),
         cost_definition: kind.weights().describe(),
         variant: options.variant.clone(),

@@ -8,8 +8,9 @@ use std::sync::atomic::AtomicBool;
 use hsv_scenario::file::apply_overrides;
 use hsv_scenario::{LoadError, Problem, parse_scenario};
 
-use crate::cost::{CostWeights, MetricsSummary, Outcome};
+use crate::cost::{CostWeights, MetricsSummary, Outcome, Verdict};
 use crate::error::{Result, TuneError};
+use crate::feasibility::{Floors, candidate_verdict};
 use crate::flight::Stopped;
 use crate::search::{Bar, ExecOptions, FixedList, PRUNE_BATCH, execute};
 use crate::space::{Dim, toml_number};
@@ -34,6 +35,8 @@ pub(crate) struct Study {
     /// otherwise).
     bases: Vec<Vec<f64>>,
     weights: CostWeights,
+    /// Judge every completed run against these floors ([`crate::feasibility`]; `None`: no check).
+    floors: Option<Floors>,
 }
 
 impl Study {
@@ -82,9 +85,16 @@ impl Study {
             integer,
             bases,
             weights,
+            floors: None,
         };
         study.check(probes)?;
         Ok(study)
+    }
+
+    /// The study judging every completed run against `floors` (`None`: no feasibility check).
+    pub(crate) fn with_floors(mut self, floors: Option<Floors>) -> Self {
+        self.floors = floors;
+        self
     }
 
     /// Stops the study before its first run when the scenario itself is unusable, with the
@@ -252,6 +262,7 @@ impl Study {
                 t_end_s: 0.0,
                 t_final_s: 0.0,
                 metrics: None,
+                feasibility: Verdict::Unjudged,
             },
             Ok(settings) => match crate::flight::fly(&settings, &self.weights, threshold, stop) {
                 Err(e) => Outcome {
@@ -260,6 +271,7 @@ impl Study {
                     t_end_s: 0.0,
                     t_final_s: settings.t_final,
                     metrics: None,
+                    feasibility: Verdict::Unjudged,
                 },
                 Ok(flown) => {
                     simulated_s = flown.simulated_s;
@@ -282,15 +294,38 @@ impl Study {
                                 t_end_s: t_s,
                                 t_final_s: settings.t_final,
                                 metrics,
+                                feasibility: Verdict::Unjudged,
                             }
                         }
-                        None => Outcome {
-                            termination: out.termination.kind().into(),
-                            reason: out.termination.reason(),
-                            t_end_s: out.termination.time(settings.t_final),
-                            t_final_s: settings.t_final,
-                            metrics,
-                        },
+                        None => {
+                            let termination = out.termination.kind();
+                            let feasibility = match self.floors {
+                                Some(floors) if termination == "completed" => {
+                                    let f = candidate_verdict(
+                                        &settings,
+                                        termination,
+                                        &out.metrics,
+                                        floors,
+                                    );
+                                    if f.feasible {
+                                        Verdict::Feasible
+                                    } else {
+                                        Verdict::Infeasible {
+                                            violations: f.violations,
+                                        }
+                                    }
+                                }
+                                _ => Verdict::Unjudged,
+                            };
+                            Outcome {
+                                termination: termination.into(),
+                                reason: out.termination.reason(),
+                                t_end_s: out.termination.time(settings.t_final),
+                                t_final_s: settings.t_final,
+                                metrics,
+                                feasibility,
+                            }
+                        }
                     }
                 }
             },

@@ -285,6 +285,9 @@ pub struct Control {
     pub keep: usize,
     /// Raised to stop: the candidates evaluated before it are kept in the record.
     pub stop: Arc<AtomicBool>,
+    /// Judge every completed candidate against these floors ([`crate::feasibility`]): an
+    /// infeasible one costs J + F_inf ([`crate::CostWeights::infeasible`]). `None`: no check.
+    pub floors: Option<crate::feasibility::Floors>,
 }
 
 impl Default for Control {
@@ -294,6 +297,7 @@ impl Default for Control {
             prune: true,
             keep: 1,
             stop: Arc::new(AtomicBool::new(false)),
+            floors: None,
         }
     }
 }
@@ -374,7 +378,8 @@ pub fn tune_observed(
         .iter()
         .map(|&u| space.iter().map(|p| p.at_unit(u)).collect())
         .collect();
-    let study = Study::new(scenario, base_overrides, keys, &probes, options.weights)?;
+    let study = Study::new(scenario, base_overrides, keys, &probes, options.weights)?
+        .with_floors(control.floors);
     let batch = if control.prune {
         PRUNE_BATCH
     } else {

@@ -76,7 +76,7 @@ pub(crate) fn csv_field(s: &str) -> String {
 
 /// The columns after the keys, for every record of evaluations (a search record adds `on_edge`
 /// before `reason`).
-pub(crate) const EVALUATION_COLUMNS: [&str; 21] = [
+pub(crate) const EVALUATION_COLUMNS: [&str; 23] = [
     "cost",
     "cost_velocity",
     "cost_altitude",
@@ -86,6 +86,8 @@ pub(crate) const EVALUATION_COLUMNS: [&str; 21] = [
     "failed",
     "termination",
     "t_end_s",
+    "feasible",
+    "violations",
     "rmse_e_v_ft_s",
     "rmse_e_h_ft",
     "rms_s_h_ft",
@@ -152,6 +154,8 @@ pub(crate) fn evaluations_csv(
         fields.push(e.cost.failed.to_string());
         fields.push(e.outcome.termination.clone());
         fields.push(format!("{:?}", e.outcome.t_end_s));
+        fields.push(e.outcome.feasibility.label().to_string());
+        fields.push(csv_field(&e.outcome.feasibility.violations()));
         fields.extend(
             [
                 m.rmse_e_v_ft_s,

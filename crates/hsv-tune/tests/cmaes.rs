@@ -140,6 +140,7 @@ impl<F: Fn(&[f64]) -> f64 + Sync> Problem for Analytic<F> {
                 t_end_s: if pruned { 0.5 } else { 1.0 },
                 t_final_s: 1.0,
                 metrics: None,
+                feasibility: Default::default(),
             },
             cost: Cost {
                 total,
@@ -149,6 +150,7 @@ impl<F: Fn(&[f64]) -> f64 + Sync> Problem for Analytic<F> {
                 delta_e_rate: 0.0,
                 phi_rate: 0.0,
                 failed: false,
+                infeasible: false,
             },
             simulated_s: if pruned { 0.5 } else { 1.0 },
         })

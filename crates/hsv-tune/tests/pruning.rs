@@ -123,6 +123,7 @@ fn the_bound_never_exceeds_the_final_cost_and_meets_it_at_the_end() {
             t_end_s: 20.0,
             t_final_s: 20.0,
             metrics: Some(MetricsSummary::from(&m)),
+            feasibility: hsv_tune::Verdict::Unjudged,
         };
         let j = w.cost(&outcome);
         assert!(!j.failed);
@@ -195,6 +196,97 @@ fn pruned_and_unpruned_searches_select_the_same_for_any_jobs() {
         }
         assert!(one.simulated_s < full.simulated_s);
     }
+}
+
+#[test]
+fn with_feasibility_floors_infeasible_candidates_rank_last_and_pruning_stays_exact() {
+    // the floors of docs/tuning.md §12 on the ideal Case 1 loop: the committed SMPC misses the
+    // elevator disk floor; with the α and q steps in the box it holds both verdicts
+    let mut space = space();
+    space.extend(
+        [
+            "controller.smpc.alpha.c=0.1:5:log",
+            "controller.smpc.q.t-s=0.03:200:log",
+        ]
+        .map(|p| ParamSpec::parse(p).unwrap()),
+    );
+    let with = |floors: Option<hsv_tune::feasibility::Floors>, prune: bool, keep: usize| {
+        let control = Control {
+            prune,
+            keep,
+            floors,
+            ..Control::default()
+        };
+        tune_controlled(
+            &case1(),
+            &base(),
+            &space,
+            &options(48, 2, SearchMethod::LatinHypercube),
+            &control,
+        )
+        .unwrap()
+    };
+    let floors = Some(hsv_tune::feasibility::Floors::DEFAULT);
+    let full = with(floors, false, 0);
+    let plain = with(None, false, 0);
+    let f_inf = CostWeights::default().infeasible;
+    let (mut feasible, mut infeasible) = (0, 0);
+    for (a, b) in full.candidates.iter().zip(&plain.candidates) {
+        // the floors change the cost by exactly F_inf where a completed run misses one, else not
+        match &a.outcome.feasibility {
+            hsv_tune::Verdict::Infeasible { violations } => {
+                infeasible += 1;
+                assert!(!violations.is_empty());
+                assert!(a.cost.infeasible);
+                assert_eq!(a.cost.total.to_bits(), (b.cost.total + f_inf).to_bits());
+            }
+            v => {
+                if a.outcome.completed() {
+                    assert_eq!(*v, hsv_tune::Verdict::Feasible);
+                    feasible += 1;
+                } else {
+                    assert_eq!(*v, hsv_tune::Verdict::Unjudged);
+                }
+                assert!(!a.cost.infeasible);
+                assert_eq!(a.cost.total.to_bits(), b.cost.total.to_bits());
+            }
+        }
+    }
+    assert!(
+        feasible > 0 && infeasible > 0,
+        "the box must hold both verdicts to show anything: {feasible} feasible, {infeasible} infeasible"
+    );
+    // every feasible completed candidate ranks before every infeasible one
+    let ranked: Vec<bool> = full
+        .ranked()
+        .into_iter()
+        .filter(|e| e.outcome.completed())
+        .map(|e| e.cost.infeasible)
+        .collect();
+    assert!(ranked.windows(2).all(|w| w[0] <= w[1]), "{ranked:?}");
+    assert!(!full.best().cost.infeasible);
+    // the CSV says which and why
+    let csv = full.csv();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let fc = header.iter().position(|h| *h == "feasible").unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(
+        rows.iter()
+            .filter(|l| l.split(',').nth(fc) == Some("false"))
+            .count(),
+        infeasible
+    );
+    // pruning with floors selects what the unpruned search with floors does
+    // (keep 2: the first batch of 16 holds at least two feasible completed flights, so the second
+    // batch has a threshold below F_inf)
+    let keep = 2;
+    let pruned = with(floors, true, keep);
+    assert!(
+        pruned.pruned() > 0,
+        "nothing was pruned, the test shows nothing"
+    );
+    assert_eq!(pruned.best, full.best);
+    assert_eq!(kept(&pruned, keep), kept(&full, keep));
 }
 
 #[test]

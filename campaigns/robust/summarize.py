@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The robustness table of docs/margins.md from the campaigns of campaigns/robust/ (issue 22 item 5).
+"""The robustness table of docs/margins.md from the campaigns of campaigns/robust/.
 
     for f in smpc smpc-rbf smpc-eso smpc-elm smpc-elm-damped tsmc-linear ppc-bsc-i; do
         hsv campaign campaigns/robust/$f.toml --runs 100 --jobs 2 --out results/robust/$f

@@ -28,6 +28,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::cost::{CostKind, MetricsSummary, Verdict};
@@ -732,15 +733,38 @@ fn search_seeds(run: &MethodRun<'_>, space: &[ParamSpec]) -> Result<Vec<TuneReco
         first.widenings.len(),
         counts_of(&first, control.floors.is_some())
     ));
-    let mut records: Vec<TuneRecord> = vec![first];
-    for &seed in &m.seeds[1..] {
-        let r = tune_controlled(tuning, &me.set, &final_space, &opts(seed), &control)?;
+    // The other seeds search the final box side by side, each on its share of the threads: a
+    // search's record does not depend on its thread count (tests), and whole searches in
+    // parallel leave no core idle at the batch barriers of one search (docs/tuning.md §11).
+    let rest = &m.seeds[1..];
+    let jobs = run.options.jobs.max(1);
+    let side_by_side = jobs.min(rest.len()).max(1);
+    let search = |seed: u64| -> Result<TuneRecord> {
+        let o = TuneOptions {
+            jobs: (jobs / side_by_side).max(1),
+            progress: run.options.progress && side_by_side == 1,
+            ..opts(seed)
+        };
+        let r = tune_controlled(tuning, &me.set, &final_space, &o, &control)?;
         run.say(&format!(
             "seed {seed}: {}, {}",
             best_of(&r),
             counts_of(&r, control.floors.is_some())
         ));
-        records.push(r);
+        Ok(r)
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(side_by_side)
+        .build()
+        .map_err(|e| TuneError::ThreadPool {
+            jobs: side_by_side,
+            reason: e.to_string(),
+        })?;
+    let searched: Vec<Result<TuneRecord>> =
+        pool.install(|| rest.par_iter().map(|&seed| search(seed)).collect());
+    let mut records: Vec<TuneRecord> = vec![first];
+    for r in searched {
+        records.push(r?);
     }
     for r in &records {
         r.to_csv(&run.dir.join(format!("seed{}.search.csv", r.seed)))?;

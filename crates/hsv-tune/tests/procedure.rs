@@ -125,6 +125,9 @@ fn the_study_widens_then_searches_every_seed_and_flies_every_case() {
 fn the_study_does_not_depend_on_threads_and_a_partial_run_keeps_the_rest() {
     let dir = temp_dir("det");
     let m = manifest(&dir, false);
+    // three seeds: with two threads the two after the first search side by side
+    let text = std::fs::read_to_string(&m).unwrap();
+    std::fs::write(&m, text.replace("seeds = [10, 2]", "seeds = [10, 2, 5]")).unwrap();
     run_study(&m, &options(&dir.join("a"), 1, &[])).unwrap();
     run_study(&m, &options(&dir.join("b"), 2, &[])).unwrap();
     let read = |p: &str| {
@@ -134,10 +137,13 @@ fn the_study_does_not_depend_on_threads_and_a_partial_run_keeps_the_rest() {
             .replace(&dir.join("b").display().to_string(), "")
     };
     assert_eq!(read("a/study.json"), read("b/study.json"));
-    assert_eq!(
-        read("a/smpc/seed2.search.csv"),
-        read("b/smpc/seed2.search.csv")
-    );
+    for f in [
+        "smpc/seed2.search.csv",
+        "smpc/seed5.search.csv",
+        "tsmc/seed5.search.csv",
+    ] {
+        assert_eq!(read(&format!("a/{f}")), read(&format!("b/{f}")), "{f}");
+    }
     // re-running one method keeps the other's results, in manifest order
     let r = run_study(&m, &options(&dir.join("a"), 2, &["tsmc"])).unwrap();
     assert_eq!(

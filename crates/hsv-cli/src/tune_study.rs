@@ -282,7 +282,11 @@ flights. **p** is the two-sided Mann–Whitney p of the method's J against the c
 the first's (the median of the pairwise differences) with its distribution-free {lvl} % interval \
 (Mann–Whitney inversion). A difference is called only when the Holm-adjusted p < {sig}; \
 \"equivalent\" only when the two one-sided tests at {sig} put ΔJ within ±{eq} % of the first's \
-median J; anything else reads \"not resolved\" with the seed counts.{warn}\n",
+median J; anything else reads \"not resolved\" with the seed counts. Everything outside a \
+method's box is its scenario's, the same for every seed: the observers sit on one SMPC (that of \
+the case files), so their spread is the luck of the observer's search alone, while a \
+controller's is that of its whole tuning; a ranking of an observer against a controller carries \
+that difference.{warn}\n",
         n = r.seeds.len(),
         b = r.budget,
         seeds = seeds.join(", "),
@@ -450,11 +454,21 @@ fn test_cells(c: &Comparison) -> String {
         )
     });
     format!(
-        "{shift} | {:.3} | {:.3} | {}",
-        c.p,
-        c.p_holm,
+        "{shift} | {} | {} | {}",
+        fmt_p(c.p),
+        fmt_p(c.p_holm),
         c.verdict.words(c.m, c.n)
     )
+}
+
+/// A p value: three decimals, or two significant digits below 0.001 (so that a small p is not
+/// printed as 0.000).
+fn fmt_p(p: f64) -> String {
+    if p < 1e-3 {
+        format!("{p:.1e}")
+    } else {
+        format!("{p:.3}")
+    }
 }
 
 /// The study's resolution warning: the seed count of its methods cannot reach α after Holm over
@@ -477,10 +491,10 @@ fn verdict(order: &[&MethodResult], cmp: &[Comparison], ci: usize) -> String {
     let mut reversed = Vec::new();
     for (m, c) in order[1..].iter().zip(cmp) {
         match c.verdict {
-            Verdict::Higher => lower.push(format!("{} (Holm p = {:.3})", m.label, c.p_holm)),
+            Verdict::Higher => lower.push(format!("{} (Holm p = {})", m.label, fmt_p(c.p_holm))),
             Verdict::Equivalent => equivalent.push(m.label.clone()),
             // the first has the lowest median, yet the shift says the other is lower
-            Verdict::Lower => reversed.push(format!("{} (Holm p = {:.3})", m.label, c.p_holm)),
+            Verdict::Lower => reversed.push(format!("{} (Holm p = {})", m.label, fmt_p(c.p_holm))),
             Verdict::NotResolved => {
                 open.push(format!("{} (Holm p = {:.2})", m.label, c.p_holm));
             }

@@ -147,28 +147,35 @@ pub fn execute(
     if options.jobs == 0 {
         return Err(TuneError::Study("jobs must be at least 1".into()));
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs)
-        .build()
-        .map_err(|e| TuneError::ThreadPool {
-            jobs: options.jobs,
-            reason: e.to_string(),
-        })?;
+    // one thread: the calling thread flies the batch itself (no pool of its own, so that searches
+    // run side by side on an outer pool, as the study's seeds do, never nest one pool in another)
+    let pool = if options.jobs > 1 {
+        Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(options.jobs)
+                .build()
+                .map_err(|e| TuneError::ThreadPool {
+                    jobs: options.jobs,
+                    reason: e.to_string(),
+                })?,
+        )
+    } else {
+        None
+    };
     let mut all: Vec<Evaluation> = Vec::new();
     let mut simulated_s = 0.0;
     let mut reflown = 0;
+    let one = |&(i, ref p): &(usize, Vec<f64>), threshold: f64| -> Option<Evaluation> {
+        if options.stop.load(Ordering::Relaxed) {
+            return None;
+        }
+        problem.evaluate(i, p, threshold, options.stop)
+    };
     let fly = |points: &[(usize, Vec<f64>)], threshold: f64| -> Vec<Option<Evaluation>> {
-        pool.install(|| {
-            points
-                .par_iter()
-                .map(|(i, p)| {
-                    if options.stop.load(Ordering::Relaxed) {
-                        return None;
-                    }
-                    problem.evaluate(*i, p, threshold, options.stop)
-                })
-                .collect()
-        })
+        match &pool {
+            Some(pool) => pool.install(|| points.par_iter().map(|x| one(x, threshold)).collect()),
+            None => points.iter().map(|x| one(x, threshold)).collect(),
+        }
     };
     let termination = loop {
         if options.stop.load(Ordering::Relaxed) {

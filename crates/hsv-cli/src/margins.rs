@@ -574,17 +574,12 @@ fn feasibility_of(
     m: &Method,
     loops: &Result<Vec<LoopFigures>, String>,
 ) -> Result<hsv_tune::feasibility::Feasibility, String> {
-    use hsv_tune::feasibility::{FlightCheck, Floors, LoopCheck, judge};
+    use hsv_tune::feasibility::{Floors, LoopCheck, judge};
     let loops = loops.as_ref().map_err(Clone::clone)?;
     let s = &m.case1;
     let out = hsv_scenario::run_quiet(s).map_err(|e| e.to_string())?;
     let mt = &out.metrics;
-    let flight = FlightCheck {
-        termination: out.termination.kind().into(),
-        limit_cycle: mt.oscillation.limit_cycle,
-        phi_saturated_fraction: mt.phi.saturated_fraction,
-        delta_e_saturated_fraction: mt.delta_e_deg.saturated_fraction,
-    };
+    let flight = hsv_tune::feasibility::flight_check(out.termination.kind(), mt);
     let checks = loops
         .iter()
         .map(|l| LoopCheck {

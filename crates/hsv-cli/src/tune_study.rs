@@ -297,6 +297,33 @@ that difference.{warn}\n",
         eq = COMPARE.equivalence_fraction * 100.0,
         warn = warning(r).map_or_else(String::new, |w| format!(" **Warning:** {w}.")),
     );
+    if r.floors.is_some() {
+        let none: Vec<&str> = r
+            .methods
+            .iter()
+            .filter(|m| feasibility_of(m).0 == 0)
+            .map(|m| m.label.as_str())
+            .collect();
+        let _ = writeln!(
+            s,
+            "**Feasibility first.** The cells below are the runs' J, whether or not a configuration \
+meets the floors of docs/tuning.md §12; \"bests feasible\" in the last table counts the seeds whose \
+best does. {}\n",
+            if none.len() == r.methods.len() {
+                format!(
+                    "**No method has a feasible configuration on any seed** ({} methods × {} seeds): \
+the rankings below order configurations that all miss a floor, and none of them is a controller \
+to fly.",
+                    r.methods.len(),
+                    r.seeds.len()
+                )
+            } else if none.is_empty() {
+                "Every method has at least one feasible seed.".to_string()
+            } else {
+                format!("No feasible seed: {}.", none.join(", "))
+            }
+        );
+    }
     for (ci, c) in r.cases.iter().enumerate() {
         let _ = writeln!(s, "### {}\n", c.title);
         let mut order: Vec<&MethodResult> = r.methods.iter().collect();

@@ -67,6 +67,9 @@ pub struct FlightCheck {
     pub termination: String,
     /// The limit-cycle verdict of `metrics.oscillation`.
     pub limit_cycle: bool,
+    /// Each flagged input and window, with its figures (empty without a limit cycle): e.g.
+    /// `φ (steady window): RMS rate 6.40 /s above 0.707 /s for 579 s, 20.4 Hz, regularity 0.69`.
+    pub oscillations: Vec<String>,
     /// Fraction of control steps with φ clipped \[-\].
     pub phi_saturated_fraction: f64,
     /// Fraction of control steps with δe clipped \[-\].
@@ -133,7 +136,14 @@ pub fn judge(
         ));
     }
     if flight.limit_cycle {
-        v.push("the flight is in a limit cycle (metrics.oscillation)".into());
+        v.push(if flight.oscillations.is_empty() {
+            "the flight is in a limit cycle (metrics.oscillation)".to_string()
+        } else {
+            format!(
+                "the flight is in a limit cycle (metrics.oscillation: {})",
+                flight.oscillations.join("; ")
+            )
+        });
     }
     for (name, f) in [
         ("φ", flight.phi_saturated_fraction),
@@ -199,9 +209,41 @@ pub fn flight_check(termination: &str, m: &hsv_scenario::Metrics) -> FlightCheck
     FlightCheck {
         termination: termination.into(),
         limit_cycle: m.oscillation.limit_cycle,
+        oscillations: flagged(&m.oscillation),
         phi_saturated_fraction: m.phi.saturated_fraction,
         delta_e_saturated_fraction: m.delta_e_deg.saturated_fraction,
     }
+}
+
+/// The flagged inputs of `o`, each with the figures of its verdict. A regularity (coefficient of
+/// variation of the crossing intervals) of 0.5 or more marks a noise-driven command rather than a
+/// periodic cycle (`hsv_sim::oscillation`); the floor is the same for both: a command whose RMS
+/// rate stays above the actuator's capability.
+fn flagged(o: &hsv_sim::oscillation::Oscillation) -> Vec<String> {
+    let mut v = Vec::new();
+    for (window, w) in [("steady", o.steady), ("perturbed", o.perturbed)] {
+        let Some(w) = w else { continue };
+        for (name, unit, i) in [("φ", "/s", w.phi), ("δe", "°/s", w.delta_e)] {
+            if !i.limit_cycle {
+                continue;
+            }
+            let num = |x: Option<f64>| x.map_or("–".to_string(), |x| format!("{x:.3}"));
+            let kind = match i.regularity {
+                Some(r) if r >= 0.5 => "noise-driven",
+                Some(_) => "periodic",
+                None => "irregular",
+            };
+            v.push(format!(
+                "{name} ({window} window): RMS rate {} {unit} above {:.3} {unit} for {} s, {} Hz, regularity {} ({kind})",
+                num(i.rms_rate),
+                i.rate_threshold,
+                num(i.longest_above_s),
+                num(i.frequency_hz),
+                num(i.regularity),
+            ));
+        }
+    }
+    v
 }
 
 /// The scenario's control period \[s\] (the unit of the delay floor).
@@ -275,6 +317,7 @@ mod tests {
         FlightCheck {
             termination: "completed".into(),
             limit_cycle: false,
+            oscillations: Vec::new(),
             phi_saturated_fraction: 0.0,
             delta_e_saturated_fraction: 0.1,
         }
@@ -377,5 +420,13 @@ mod tests {
         let f = feasible(&late).unwrap();
         assert!(f.flight.limit_cycle && !f.feasible);
         assert!(f.violations.iter().any(|v| v.contains("limit cycle")));
+        // named with its figures: the ≈ 24 Hz cycle of docs/margins.md, periodic, not noise
+        let cycle = f
+            .flight
+            .oscillations
+            .iter()
+            .find(|o| o.starts_with("δe (steady window): RMS rate"))
+            .unwrap_or_else(|| panic!("{:?}", f.flight.oscillations));
+        assert!(cycle.ends_with("(periodic)"), "{cycle}");
     }
 }

@@ -331,10 +331,17 @@ pub struct Flight {
 }
 
 impl Flight {
-    fn of(case: &str, e: &Evaluation) -> Self {
+    /// The flight of `e` on `case`, with the run's J: without the F_inf of an infeasible
+    /// candidate (a table's cells are the runs' J; whether a best meets the floors is its seed's
+    /// `feasible`), so that flights judged and not judged compare alike.
+    fn of(case: &str, e: &Evaluation, weights: &crate::cost::CostWeights) -> Self {
         Flight {
             case: case.to_string(),
-            cost: e.cost.total,
+            cost: if e.cost.infeasible {
+                e.cost.total - weights.infeasible
+            } else {
+                e.cost.total
+            },
             termination: e.outcome.termination.clone(),
             metrics: e.outcome.metrics,
         }
@@ -822,9 +829,9 @@ fn fly_cases(run: &MethodRun<'_>, records: &[TuneRecord]) -> Result<(Vec<SeedRes
                 .enumerate()
                 .map(|(ci, c)| {
                     if ci == run.ti {
-                        Flight::of(&c.id, r.best())
+                        Flight::of(&c.id, r.best(), &run.weights)
                     } else {
-                        Flight::of(&c.id, &flights_per_case[ci][si])
+                        Flight::of(&c.id, &flights_per_case[ci][si], &run.weights)
                     }
                 })
                 .collect();

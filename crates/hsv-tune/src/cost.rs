@@ -329,6 +329,18 @@ pub struct Cost {
     pub infeasible: bool,
 }
 
+impl Cost {
+    /// J of the run alone: `total` without the F_inf of an infeasible candidate (`weights` those
+    /// the cost was computed with).
+    pub fn run_total(&self, weights: &CostWeights) -> f64 {
+        if self.infeasible {
+            self.total - weights.infeasible
+        } else {
+            self.total
+        }
+    }
+}
+
 /// The metrics a study keeps of a run (a subset of [`hsv_scenario::Metrics`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct MetricsSummary {
@@ -403,21 +415,35 @@ pub enum Verdict {
 }
 
 impl Verdict {
+    /// Whether every floor is met (`None`: not judged).
+    pub fn feasible(&self) -> Option<bool> {
+        match self {
+            Verdict::Unjudged => None,
+            Verdict::Feasible => Some(true),
+            Verdict::Infeasible { .. } => Some(false),
+        }
+    }
+
+    /// The violated floors (empty unless infeasible).
+    pub fn violation_list(&self) -> &[String] {
+        match self {
+            Verdict::Infeasible { violations } => violations,
+            _ => &[],
+        }
+    }
+
     /// `true`, `false`, or empty when unjudged (the search CSV's `feasible` column).
     pub fn label(&self) -> &'static str {
-        match self {
-            Verdict::Unjudged => "",
-            Verdict::Feasible => "true",
-            Verdict::Infeasible { .. } => "false",
+        match self.feasible() {
+            None => "",
+            Some(true) => "true",
+            Some(false) => "false",
         }
     }
 
     /// The violations joined by `; ` (empty unless infeasible).
     pub fn violations(&self) -> String {
-        match self {
-            Verdict::Infeasible { violations } => violations.join("; "),
-            _ => String::new(),
-        }
+        self.violation_list().join("; ")
     }
 }
 

@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::cost::{CostKind, MetricsSummary, Verdict};
+use crate::cost::{CostKind, MetricsSummary};
 use crate::error::{Result, TuneError};
 use crate::feasibility::Floors;
 use crate::sample::SearchMethod;
@@ -337,11 +337,7 @@ impl Flight {
     fn of(case: &str, e: &Evaluation, weights: &crate::cost::CostWeights) -> Self {
         Flight {
             case: case.to_string(),
-            cost: if e.cost.infeasible {
-                e.cost.total - weights.infeasible
-            } else {
-                e.cost.total
-            },
+            cost: e.cost.run_total(weights),
             termination: e.outcome.termination.clone(),
             metrics: e.outcome.metrics,
         }
@@ -656,13 +652,14 @@ fn kept_per_seed(m: &Manifest) -> Option<usize> {
 /// cost then holds J + F_inf).
 fn best_of(r: &TuneRecord) -> String {
     let b = r.best();
-    match &b.outcome.feasibility {
-        Verdict::Infeasible { violations } => format!(
-            "best J = {:.4} + F_inf, infeasible ({})",
-            b.cost.total - r.weights.infeasible,
-            violations.join("; ")
-        ),
-        _ => format!("best J = {:.4}", b.cost.total),
+    let j = b.cost.run_total(&r.weights);
+    if b.cost.infeasible {
+        format!(
+            "best J = {j:.4} + F_inf, infeasible ({})",
+            b.outcome.feasibility.violations()
+        )
+    } else {
+        format!("best J = {j:.4}")
     }
 }
 
@@ -675,8 +672,7 @@ fn counts_of(r: &TuneRecord, floors: bool) -> String {
         r.pruned()
     );
     if floors {
-        let bad = r.candidates.iter().filter(|e| e.cost.infeasible).count();
-        s.push_str(&format!(", {bad} infeasible"));
+        s.push_str(&format!(", {} infeasible", r.infeasible()));
     }
     s
 }
@@ -842,16 +838,9 @@ fn fly_cases(run: &MethodRun<'_>, records: &[TuneRecord]) -> Result<(Vec<SeedRes
                 completed: r.completed(),
                 pruned: r.pruned(),
                 simulated_s: r.simulated_total_s(),
-                infeasible: r.candidates.iter().filter(|e| e.cost.infeasible).count(),
-                feasible: match &r.best().outcome.feasibility {
-                    Verdict::Unjudged => None,
-                    Verdict::Feasible => Some(true),
-                    Verdict::Infeasible { .. } => Some(false),
-                },
-                violations: match &r.best().outcome.feasibility {
-                    Verdict::Infeasible { violations } => violations.clone(),
-                    _ => Vec::new(),
-                },
+                infeasible: r.infeasible(),
+                feasible: r.best().outcome.feasibility.feasible(),
+                violations: r.best().outcome.feasibility.violation_list().to_vec(),
                 values: r.best_values(),
                 edges: r
                     .edges()

@@ -229,6 +229,11 @@ impl TuneRecord {
         self.candidates.iter().filter(|e| e.pruned()).count()
     }
 
+    /// Number of completed candidates that missed a feasibility floor (0 without floors).
+    pub fn infeasible(&self) -> usize {
+        self.candidates.iter().filter(|e| e.cost.infeasible).count()
+    }
+
     /// Number of candidates that ran to t-final.
     pub fn completed(&self) -> usize {
         self.candidates

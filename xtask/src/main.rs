@@ -9,7 +9,10 @@
 //! - `cargo xtask proptest \[CASES\] \[PARSER_CASES\]` — the property tests (`prop_*`) with many cases:
 //!   `PROPTEST_CASES` = CASES (default 10 000) for all, `HSV_PARSER_CASES` = PARSER_CASES (default
 //!   100 000) for the parser ones.
-//! - `cargo xtask ci` — formatting check, clippy with warnings denied, the tests.
+//! - `cargo xtask ci` — the tidy checks, formatting check, clippy with warnings denied, the tests.
+//! - `cargo xtask tidy` — the repository-wide checks of ARCHITECTURE.md's invariants and the house
+//!   rules (dependencies, code map, module cycles, functions ≤ 100 lines, no issue references, every
+//!   invariant named with its check; [`mod@tidy`]).
 //! - `cargo xtask bench \[FILTER\] \[--report-only\]` — the criterion benchmarks of `hsv-bench` and a
 //!   table of medians and per-step costs against the 1 ms budget ([`mod@bench`]).
 //! - `cargo xtask slurm-test` — the Slurm job-array recipe of `campaigns/slurm/` end to end on a
@@ -23,6 +26,7 @@ use anyhow::{Context, Result, bail};
 
 mod bench;
 mod slurm;
+mod tidy;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -102,6 +106,7 @@ fn proptest(args: &[String]) -> Result<()> {
 }
 
 fn ci() -> Result<()> {
+    tidy::tidy(&root())?;
     let mut fmt = cargo();
     fmt.args(["fmt", "--all", "--", "--check"]);
     status(fmt)?;
@@ -134,12 +139,13 @@ fn main() -> ExitCode {
         "test" => test(rest),
         "proptest" => proptest(rest),
         "ci" => ci(),
+        "tidy" => tidy::tidy(&root()),
         "bench" => bench::bench(rest),
         "slurm-test" => slurm::slurm_test(rest),
         _ => {
             eprintln!(
                 "usage: cargo xtask <sim [SCENARIO] [--set k=v]… | report [--quick] [--out DIR] | test | \
-                 proptest [CASES] [PARSER_CASES] | ci | bench [FILTER] [--report-only] | slurm-test>"
+                 proptest [CASES] [PARSER_CASES] | ci | tidy | bench [FILTER] [--report-only] | slurm-test>"
             );
             return ExitCode::from(if cmd == "help" { 0 } else { 2 });
         }

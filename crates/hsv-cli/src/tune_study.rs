@@ -282,11 +282,7 @@ flights. **p** is the two-sided Mann–Whitney p of the method's J against the c
 the first's (the median of the pairwise differences) with its distribution-free {lvl} % interval \
 (Mann–Whitney inversion). A difference is called only when the Holm-adjusted p < {sig}; \
 \"equivalent\" only when the two one-sided tests at {sig} put ΔJ within ±{eq} % of the first's \
-median J; anything else reads \"not resolved\" with the seed counts. Everything outside a \
-method's box is its scenario's, the same for every seed: the observers sit on one SMPC (that of \
-the case files), so their spread is the luck of the observer's search alone, while a \
-controller's is that of its whole tuning; a ranking of an observer against a controller carries \
-that difference.{warn}\n",
+median J; anything else reads \"not resolved\" with the seed counts. {sits}{warn}\n",
         n = r.seeds.len(),
         b = r.budget,
         seeds = seeds.join(", "),
@@ -295,6 +291,7 @@ that difference.{warn}\n",
         sig = COMPARE.alpha,
         lvl = COMPARE.level * 100.0,
         eq = COMPARE.equivalence_fraction * 100.0,
+        sits = sits_on(r),
         warn = warning(r).map_or_else(String::new, |w| format!(" **Warning:** {w}.")),
     );
     if r.floors.is_some() {
@@ -495,6 +492,38 @@ fn fmt_p(p: f64) -> String {
         format!("{p:.1e}")
     } else {
         format!("{p:.3}")
+    }
+}
+
+/// What a method's seeds have outside its box: the scenario's values, or with `on-seeds-of` the
+/// same seed's best of the method it sits on (the observers on the SMPC), so that each seed of
+/// either carries the luck of every search it sits on.
+fn sits_on(r: &StudyRecord) -> String {
+    let label = |id: &str| {
+        r.methods
+            .iter()
+            .find(|x| x.id == id)
+            .map_or(id.to_string(), |x| x.label.clone())
+    };
+    let sitting: Vec<String> = r
+        .methods
+        .iter()
+        .filter_map(|x| {
+            x.on_seeds_of
+                .as_ref()
+                .map(|b| format!("{} on {}", x.label, label(b)))
+        })
+        .collect();
+    if sitting.is_empty() {
+        "Everything outside a method's box is its scenario's, the same for every seed.".into()
+    } else {
+        format!(
+            "Everything outside a method's box is its scenario's, except that a method on the \
+seeds of another has, at each seed k, that method's seed-k best set under its own box ({}): its \
+spread carries the luck of both searches, as a controller's carries that of its whole tuning, so \
+an observer and a controller compare with their whole tuning luck each.",
+            sitting.join(", ")
+        )
     }
 }
 

@@ -83,6 +83,12 @@ pub struct MethodEntry {
     /// Which figure the method is drawn in (methods of one group share a Pareto figure).
     #[serde(default = "default_group")]
     pub group: String,
+    /// The id of a method earlier in the manifest, with the same control tables, on whose seeds
+    /// this one sits: its seed-k search (and every flight of it) has that method's seed-k best
+    /// set before its own `set` and box. The observers on the SMPC use it, so that each observer
+    /// seed carries the SMPC's tuning luck as well as its own (none: the scenario's values).
+    #[serde(default)]
+    pub on_seeds_of: Option<String>,
 }
 
 fn default_group() -> String {
@@ -239,11 +245,47 @@ impl Manifest {
                     c.push(&format!("methods[{i}].params[{j}]"), e.to_string());
                 }
             }
+            if let Some(problem) = m.on_seeds_problem(i) {
+                c.push(&format!("methods[{i}].on-seeds-of"), problem);
+            }
         }
         if !c.problems().is_empty() {
             return Err(invalid(c.take_problems()).into());
         }
         Ok(m)
+    }
+
+    /// What is wrong with the `on-seeds-of` of method `i`, if anything: it must name a method
+    /// earlier in the manifest (so that its seeds' bests exist when this one runs) with the same
+    /// control tables (its values are keys of those tables).
+    fn on_seeds_problem(&self, i: usize) -> Option<String> {
+        let me = &self.methods[i];
+        let base_id = me.on_seeds_of.as_ref()?;
+        let Some(b) = self.methods[..i].iter().find(|x| &x.id == base_id) else {
+            let earlier: Vec<&str> = self.methods[..i].iter().map(|x| x.id.as_str()).collect();
+            return Some(format!(
+                "`{base_id}` is not a method earlier in the manifest (earlier: {})",
+                if earlier.is_empty() {
+                    "none".to_string()
+                } else {
+                    earlier.join(", ")
+                }
+            ));
+        };
+        (b.control != me.control).then(|| {
+            let show = |c: &Option<PathBuf>| {
+                c.as_ref().map_or("the case's own".to_string(), |p| {
+                    format!("`{}`", p.display())
+                })
+            };
+            format!(
+                "`{base_id}` has control tables {} and `{}` has {}: a method sits only on the \
+                 seeds of one with the same control tables",
+                show(&b.control),
+                me.id,
+                show(&me.control)
+            )
+        })
     }
 
     /// The search method.
@@ -374,6 +416,10 @@ pub struct SeedResult {
     pub violations: Vec<String>,
     /// The best values, per box dimension.
     pub values: Vec<(String, f64)>,
+    /// The best as `--set` overrides beyond the method's `set`: those of the seed it sits on
+    /// (`on-seeds-of`), then one per scenario key of its box (a `:scale` group resolved).
+    #[serde(default)]
+    pub settings: Vec<String>,
     /// The best values within 2 % of an edge (`key (low|high)`).
     pub edges: Vec<String>,
     /// The best candidate flown on every case, in the manifest's case order.
@@ -410,6 +456,9 @@ pub struct MethodResult {
     pub group: String,
     /// The case it was tuned on.
     pub tuned_on: String,
+    /// The method on whose seeds it sits (`on-seeds-of`), if any.
+    #[serde(default)]
+    pub on_seeds_of: Option<String>,
     /// The box as given.
     pub initial_box: Vec<String>,
     /// The box every seed searched (after widening).
@@ -497,14 +546,68 @@ pub fn run_study(path: &Path, options: &StudyOptions) -> Result<StudyRecord> {
         }
     }
     std::fs::create_dir_all(&options.out).map_err(|e| TuneError::io(&options.out, e))?;
-    let mut methods = Vec::new();
+    let mut methods: Vec<MethodResult> = Vec::new();
     for me in &m.methods {
         if !options.only.is_empty() && !options.only.contains(&me.id) {
             continue;
         }
-        methods.push(run_method(&m, base, me, options)?);
+        let seed_sets = match &me.on_seeds_of {
+            Some(b) => seed_settings(&m, options, &methods, &me.id, b)?,
+            None => BTreeMap::new(),
+        };
+        methods.push(run_method(&m, base, me, options, seed_sets)?);
     }
     write_record(&m, path, options, methods)
+}
+
+/// Per seed, the overrides of method `base_id`'s best of that seed (its `settings`), for method
+/// `id` that sits on its seeds: from this run, or under `--only` from the folder's `study.json` of
+/// the same variant and seeds.
+fn seed_settings(
+    m: &Manifest,
+    options: &StudyOptions,
+    ran: &[MethodResult],
+    id: &str,
+    base_id: &str,
+) -> Result<BTreeMap<u64, Vec<String>>> {
+    let json_path = options.out.join("study.json");
+    let earlier = || -> Option<MethodResult> {
+        let text = std::fs::read_to_string(&json_path).ok()?;
+        let old: StudyRecord = serde_json::from_str(&text).ok()?;
+        (old.variant == options.variant && old.seeds == m.seeds)
+            .then(|| old.methods.into_iter().find(|x| x.id == base_id))
+            .flatten()
+    };
+    let Some(b) = ran
+        .iter()
+        .find(|x| x.id == base_id)
+        .cloned()
+        .or_else(earlier)
+    else {
+        return Err(TuneError::Study(format!(
+            "method `{id}` sits on the seeds of `{base_id}` (on-seeds-of), which has no result \
+             here: run `{base_id}` first (add --only {base_id}), with the same variant and seeds \
+             (in {})",
+            json_path.display()
+        )));
+    };
+    let mut sets = BTreeMap::new();
+    for s in &b.seeds {
+        if s.settings.is_empty() && !s.values.is_empty() {
+            return Err(TuneError::Study(format!(
+                "method `{id}` sits on the seeds of `{base_id}`, whose record in {} has no \
+                 `settings` (written by an older hsv): run `{base_id}` again",
+                json_path.display()
+            )));
+        }
+        sets.insert(s.seed, s.settings.clone());
+    }
+    if let Some(k) = m.seeds.iter().find(|k| !sets.contains_key(k)) {
+        return Err(TuneError::Study(format!(
+            "method `{id}` sits on the seeds of `{base_id}`, which has no seed {k}"
+        )));
+    }
+    Ok(sets)
 }
 
 /// The manifest with variant `v` applied: its overrides after each case's, its title, its
@@ -553,9 +656,19 @@ struct MethodRun<'a> {
     ti: usize,
     weights: crate::cost::CostWeights,
     started: std::time::Instant,
+    /// Per seed, the overrides of the seed it sits on (`on-seeds-of`; empty without one).
+    seed_sets: BTreeMap<u64, Vec<String>>,
 }
 
 impl MethodRun<'_> {
+    /// The overrides of every run of seed `seed`: the seed's own settings it sits on, then the
+    /// method's `set`.
+    fn overrides(&self, seed: u64) -> Vec<String> {
+        let mut o = self.seed_sets.get(&seed).cloned().unwrap_or_default();
+        o.extend(self.me.set.iter().cloned());
+        o
+    }
+
     fn say(&self, what: &str) {
         if self.options.log {
             eprintln!(
@@ -573,6 +686,7 @@ fn run_method(
     base: &Path,
     me: &MethodEntry,
     options: &StudyOptions,
+    seed_sets: BTreeMap<u64, Vec<String>>,
 ) -> Result<MethodResult> {
     let dir = options.out.join(&me.id);
     std::fs::create_dir_all(&dir).map_err(|e| TuneError::io(&dir, e))?;
@@ -597,6 +711,7 @@ fn run_method(
             .unwrap_or(0),
         weights: m.cost_kind().map_err(TuneError::Study)?.weights(),
         started: std::time::Instant::now(),
+        seed_sets,
     };
     run.say("searching");
     let space: Vec<ParamSpec> = me
@@ -631,6 +746,7 @@ fn run_method(
         label: me.label.clone(),
         group: me.group.clone(),
         tuned_on: me.tuned_on.clone(),
+        on_seeds_of: me.on_seeds_of.clone(),
         initial_box: space.iter().map(ToString::to_string).collect(),
         final_box: records[0].space.iter().map(ToString::to_string).collect(),
         widening: crate::tune::edge_report(&records[0]),
@@ -719,14 +835,20 @@ fn search_seeds(run: &MethodRun<'_>, space: &[ParamSpec]) -> Result<Vec<TuneReco
     let first = if m.widen {
         tune_widening_controlled(
             tuning,
-            &me.set,
+            &run.overrides(m.seeds[0]),
             space,
             &opts(m.seeds[0]),
             m.max_widenings,
             &control,
         )?
     } else {
-        tune_controlled(tuning, &me.set, space, &opts(m.seeds[0]), &control)?
+        tune_controlled(
+            tuning,
+            &run.overrides(m.seeds[0]),
+            space,
+            &opts(m.seeds[0]),
+            &control,
+        )?
     };
     let final_space = first.space.clone();
     run.say(&format!(
@@ -748,7 +870,7 @@ fn search_seeds(run: &MethodRun<'_>, space: &[ParamSpec]) -> Result<Vec<TuneReco
             progress: run.options.progress && side_by_side == 1,
             ..opts(seed)
         };
-        let r = tune_controlled(tuning, &me.set, &final_space, &o, &control)?;
+        let r = tune_controlled(tuning, &run.overrides(seed), &final_space, &o, &control)?;
         run.say(&format!(
             "seed {seed}: {}, {}",
             best_of(&r),
@@ -803,22 +925,24 @@ fn fly_cases(run: &MethodRun<'_>, records: &[TuneRecord]) -> Result<(Vec<SeedRes
             flights_per_case.push(Vec::new());
             continue;
         }
-        let study = Study::new(&run.on_case[ci], &me.set, dims.clone(), &[], run.weights)?;
-        let bests: Vec<Vec<f64>> = records.iter().map(|r| r.best().values.clone()).collect();
+        let bests: Vec<(u64, Vec<f64>)> = records
+            .iter()
+            .map(|r| (r.seed, r.best().values.clone()))
+            .collect();
         run.say(&format!(
             "flying the {} seeds' best on {}",
             bests.len(),
             c.id
         ));
-        flights_per_case.push(study.evaluate_all(&bests, run.options.jobs, false, &c.id)?);
+        flights_per_case.push(fly(run, ci, &dims, &bests, false)?);
         if m.pareto {
-            pareto.insert(c.id.clone(), pareto_flights(run, &study, records, &c.id)?);
+            pareto.insert(c.id.clone(), pareto_flights(run, ci, &dims, records)?);
         }
     }
     let seeds = records
         .iter()
         .enumerate()
-        .map(|(si, r)| {
+        .map(|(si, r)| -> Result<SeedResult> {
             let flights = m
                 .cases
                 .iter()
@@ -831,7 +955,7 @@ fn fly_cases(run: &MethodRun<'_>, records: &[TuneRecord]) -> Result<(Vec<SeedRes
                     }
                 })
                 .collect();
-            SeedResult {
+            Ok(SeedResult {
                 seed: r.seed,
                 best_index: r.best().index,
                 best_cost: r.best().cost.total,
@@ -842,25 +966,63 @@ fn fly_cases(run: &MethodRun<'_>, records: &[TuneRecord]) -> Result<(Vec<SeedRes
                 feasible: r.best().outcome.feasibility.feasible(),
                 violations: r.best().outcome.feasibility.violation_list().to_vec(),
                 values: r.best_values(),
+                settings: best_settings(run, r)?,
                 edges: r
                     .edges()
                     .iter()
                     .map(|e| format!("{} ({})", e.key, e.side.label()))
                     .collect(),
                 flights,
-            }
+            })
         })
-        .collect();
+        .collect::<Result<Vec<_>>>()?;
     Ok((seeds, pareto))
 }
 
-/// The `pareto-per-seed` lowest-J completed candidates of every seed flown on case `case`.
+/// Flies `points` (a seed and a value per dimension `dims` each) on case `ci`, each with its
+/// seed's overrides ([`MethodRun::overrides`]); results in the order of `points`. Points that share
+/// their overrides (all of them, without `on-seeds-of`) are one study's parallel batch.
+fn fly(
+    run: &MethodRun<'_>,
+    ci: usize,
+    dims: &[crate::space::Dim],
+    points: &[(u64, Vec<f64>)],
+    progress: bool,
+) -> Result<Vec<Evaluation>> {
+    let mut groups: BTreeMap<Vec<String>, Vec<usize>> = BTreeMap::new();
+    for (i, (seed, _)) in points.iter().enumerate() {
+        groups.entry(run.overrides(*seed)).or_default().push(i);
+    }
+    let mut out: Vec<Option<Evaluation>> = vec![None; points.len()];
+    for (overrides, idx) in &groups {
+        let study = Study::new(&run.on_case[ci], overrides, dims.to_vec(), &[], run.weights)?;
+        let pts: Vec<Vec<f64>> = idx.iter().map(|&i| points[i].1.clone()).collect();
+        let label = &run.m.cases[ci].id;
+        for (&i, e) in
+            idx.iter()
+                .zip(study.evaluate_all(&pts, run.options.jobs, progress, label)?)
+        {
+            out[i] = Some(e);
+        }
+    }
+    Ok(out.into_iter().flatten().collect())
+}
+
+/// A seed's best as `--set` overrides beyond the method's `set` ([`SeedResult::settings`]).
+fn best_settings(run: &MethodRun<'_>, r: &TuneRecord) -> Result<Vec<String>> {
+    let mut o = run.seed_sets.get(&r.seed).cloned().unwrap_or_default();
+    o.extend(crate::tune::best_overrides(&run.on_case[run.ti], r)?);
+    Ok(o)
+}
+
+/// The `pareto-per-seed` lowest-J completed candidates of every seed flown on case `ci`.
 fn pareto_flights(
     run: &MethodRun<'_>,
-    study: &Study,
+    ci: usize,
+    dims: &[crate::space::Dim],
     records: &[TuneRecord],
-    case: &str,
 ) -> Result<Vec<ParetoPoint>> {
+    let case = &run.m.cases[ci].id;
     let cands: Vec<(u64, usize, Vec<f64>)> = records
         .iter()
         .flat_map(|r| {
@@ -869,12 +1031,12 @@ fn pareto_flights(
                 .map(move |e| (r.seed, e.index, e.values.clone()))
         })
         .collect();
-    let pts: Vec<Vec<f64>> = cands.iter().map(|x| x.2.clone()).collect();
+    let pts: Vec<(u64, Vec<f64>)> = cands.iter().map(|x| (x.0, x.2.clone())).collect();
     run.say(&format!(
         "flying {} completed candidates on {case}",
         pts.len()
     ));
-    let ev = study.evaluate_all(&pts, run.options.jobs, run.options.progress, case)?;
+    let ev = fly(run, ci, dims, &pts, run.options.progress)?;
     Ok(ev
         .iter()
         .zip(&cands)

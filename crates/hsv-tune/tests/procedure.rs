@@ -216,6 +216,16 @@ fn manifest_errors_name_the_file_and_the_field() {
             "id = \"smpc\"",
             "duplicate method id `smpc`",
         ),
+        (
+            "control = ",
+            "on-seeds-of = \"smpc\"\ncontrol = ",
+            "key `methods[1].on-seeds-of`: `smpc` has control tables the case's own",
+        ),
+        (
+            "id = \"smpc\"\nlabel",
+            "id = \"smpc\"\non-seeds-of = \"tsmc\"\nlabel",
+            "`tsmc` is not a method earlier in the manifest (earlier: none)",
+        ),
     ] {
         let p = dir.join("bad.toml");
         std::fs::write(&p, ok.replacen(from, to, 1)).unwrap();
@@ -223,5 +233,101 @@ fn manifest_errors_name_the_file_and_the_field() {
         assert!(e.contains(says), "{to}: {e}");
         assert!(e.contains("bad.toml"), "{e}");
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// An observer on the SMPC's seeds (`on-seeds-of`): its seed-k search and flights have the SMPC's
+/// seed-k best under its own box, so its best flown again from the file with exactly those
+/// settings reproduces its recorded metrics, and seeds with different SMPC bests differ.
+#[test]
+fn a_method_on_another_s_seeds_flies_each_seed_on_that_seed_s_best() {
+    let dir = temp_dir("on-seeds");
+    let s = scenarios();
+    let text = format!(
+        r#"
+seeds = [10, 2]
+budget = 4
+widen = false
+pareto = true
+pareto-per-seed = 2
+
+[[cases]]
+id = "c1"
+title = "Case 1"
+scenario = "{c1}"
+
+[[cases]]
+id = "c2"
+title = "Case 1 with actuators"
+scenario = "{c2}"
+
+[[methods]]
+id = "smpc"
+label = "SMPC"
+tuned-on = "c1"
+set = ["run.t-final-s=5.0"]
+params = ["controller.smpc.v.t-s=1:3:log", "controller.smpc.q.c=5:20:log"]
+
+[[methods]]
+id = "eso"
+label = "SMPC+ESO"
+tuned-on = "c2"
+group = "observers"
+on-seeds-of = "smpc"
+set = ["run.t-final-s=5.0", "observer.v.kind=eso"]
+params = ["observer.v.bandwidth-rad-s=1:50:log"]
+"#,
+        c1 = s.join("case1-nominal.toml").display(),
+        c2 = s.join("case1-actuators.toml").display(),
+    );
+    let m = dir.join("tuning.toml");
+    std::fs::write(&m, text).unwrap();
+    let out = dir.join("out");
+    let r = run_study(&m, &options(&out, 2, &[])).unwrap();
+    let (smpc, eso) = (&r.methods[0], &r.methods[1]);
+    assert_eq!(eso.on_seeds_of.as_deref(), Some("smpc"));
+    assert_eq!(smpc.on_seeds_of, None);
+    for (b, o) in smpc.seeds.iter().zip(&eso.seeds) {
+        assert_eq!(b.seed, o.seed);
+        // the SMPC's settings are its box's keys at its best, and the observer's begin with them
+        assert_eq!(b.settings.len(), 2, "{:?}", b.settings);
+        assert!(b.settings[0].starts_with("controller.smpc.v.t-s="));
+        assert_eq!(o.settings[..2], b.settings[..]);
+        assert!(o.settings[2].starts_with("observer.v.bandwidth-rad-s="));
+        // flown again with those settings, on its tuning case and on the other one
+        for (ci, case) in ["case1-actuators.toml", "case1-nominal.toml"]
+            .iter()
+            .enumerate()
+        {
+            let mut over = vec![
+                "run.t-final-s=5.0".to_string(),
+                "observer.v.kind=eso".into(),
+            ];
+            over.splice(0..0, o.settings.iter().cloned());
+            let st = hsv_scenario::load_scenario(&s.join(case), &over).unwrap();
+            let run = hsv_scenario::runner::run_quiet(&st).unwrap();
+            let f = o
+                .flights
+                .iter()
+                .find(|f| f.case == ["c2", "c1"][ci])
+                .unwrap();
+            let rec = f.metrics.unwrap();
+            assert_eq!(
+                rec.rmse_e_v_ft_s.to_bits(),
+                run.metrics.rmse_e_v_ft_s.to_bits(),
+                "seed {} on {case}",
+                o.seed
+            );
+        }
+    }
+    assert_ne!(smpc.seeds[0].settings, smpc.seeds[1].settings);
+    // the observer alone, under --only, takes the SMPC's seeds from the folder's record
+    let again = run_study(&m, &options(&out, 1, &["eso"])).unwrap();
+    assert_eq!(again.methods[1].seeds, eso.seeds);
+    // and without it, it says what to run first
+    let e = run_study(&m, &options(&dir.join("fresh"), 1, &["eso"]))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("run `smpc` first"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }

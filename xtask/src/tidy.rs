@@ -10,6 +10,8 @@
 //! - **function length**: no function of library or tool code (`crates/*/src`, `xtask/src`, outside
 //!   `#[cfg(test)]` modules) longer than [`MAX_FN_LINES`] lines, from its `fn` line to its closing
 //!   brace;
+//! - **one step**: no library code outside `hsv-core` and `hsv-sim` names the `Integrator` trait
+//!   or calls `Rk4`'s step: the engine's step is the only loop that integrates a plant;
 //! - **history**: no issue or work-log reference (an "issue" followed by a number) in code, help
 //!   texts, scenarios or reference docs: the history lives in CHANGELOG.md and docs/history/;
 //! - **invariants named with their checks**: every "Architecture Invariant:" of ARCHITECTURE.md
@@ -27,6 +29,7 @@ pub fn problems(root: &Path) -> Vec<String> {
     code_map(root, &mut p);
     module_cycles(root, &mut p);
     function_lengths(root, &mut p);
+    one_step(root, &mut p);
     history(root, &mut p);
     invariants_named(root, &mut p);
     p
@@ -75,13 +78,15 @@ fn dependencies(root: &Path, p: &mut Vec<String>) {
             }
         }
     };
-    for n in dep_names(&deps(root, "hsv-core")) {
-        if n.starts_with("hsv-") {
-            forbid(
-                "hsv-core",
-                &[n.as_str()],
-                "hsv-core depends on nothing internal",
-            );
+    for k in ["hsv-core", "hsv-math"] {
+        for n in dep_names(&deps(root, k)) {
+            if n.starts_with("hsv-") {
+                forbid(
+                    k,
+                    &[n.as_str()],
+                    "hsv-core and hsv-math depend on nothing internal",
+                );
+            }
         }
     }
     for k in [
@@ -275,6 +280,37 @@ fn function_lengths(root: &Path, p: &mut Vec<String>) {
                     rel(root, &f)
                 ));
             }
+        }
+    }
+}
+
+/// Whether stripped `code` names the `Integrator` trait or calls `Rk4`'s step.
+pub fn integrates(code: &str) -> bool {
+    let compact: String = code.chars().filter(|c| !c.is_whitespace()).collect();
+    let ident = |ch: char| ch.is_alphanumeric() || ch == '_';
+    let word = |w: &str| {
+        compact.match_indices(w).any(|(i, _)| {
+            !compact[..i].ends_with(ident) && !compact[i + w.len()..].starts_with(ident)
+        })
+    };
+    word("Integrator") || compact.contains("Rk4.step(") || compact.contains("Rk4::step(")
+}
+
+fn one_step(root: &Path, p: &mut Vec<String>) {
+    let mut files = Vec::new();
+    for (_, name, path) in workspace_crates(root) {
+        if name != "hsv-core" && name != "hsv-sim" {
+            rust_files(&path.join("src"), &mut files);
+        }
+    }
+    files.sort();
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap_or_default();
+        if integrates(&strip_comments_and_strings(&text)) {
+            p.push(format!(
+                "{}: integrates a plant outside the engine (the step exists once, hsv_sim::Simulation::step)",
+                rel(root, &f)
+            ));
         }
     }
 }
@@ -877,6 +913,15 @@ mod tests {
             names,
             [("a", 1, 4), ("b", 6, 5), ("e", 15, 1), ("inner", 15, 1)]
         );
+    }
+
+    #[test]
+    fn integrates_finds_the_trait_and_the_step_only() {
+        assert!(integrates("fn f<I: Integrator>(i: I) {}"));
+        assert!(integrates("let x = Rk4 . step (&p, t, &x, &u, dt);"));
+        assert!(!integrates(
+            "let r = hsv_core::Rk4; sim.step(&mut rec); struct MyIntegrator;"
+        ));
     }
 
     #[test]

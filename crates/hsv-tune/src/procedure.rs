@@ -814,7 +814,7 @@ fn kept<'a>(m: &Manifest, r: &'a TuneRecord) -> Vec<&'a Evaluation> {
 /// The box search (the first seed, widened) and every further seed's search in the final box;
 /// each seed's record written as `seed<k>.search.csv`.
 fn search_seeds(run: &MethodRun<'_>, space: &[ParamSpec]) -> Result<Vec<TuneRecord>> {
-    let (m, me) = (run.m, run.me);
+    let m = run.m;
     let tuning = &run.on_case[run.ti];
     let method = m.search_method().map_err(TuneError::Study)?;
     let opts = |seed| TuneOptions {

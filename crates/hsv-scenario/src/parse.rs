@@ -153,13 +153,6 @@ pub fn deserialize_table<T: DeserializeOwned>(
     source: &Source<'_>,
 ) -> Result<T, Vec<Problem>> {
     let overrides = source.overrides;
-    let full = |k: &str| -> String {
-        match (prefix.is_empty(), k.is_empty()) {
-            (true, _) => k.to_string(),
-            (false, true) => prefix.to_string(),
-            (false, false) => format!("{prefix}.{k}"),
-        }
-    };
     // fast path: a good document deserializes directly
     if let Ok(v) = T::deserialize(doc.clone()) {
         return Ok(v);
@@ -195,67 +188,16 @@ pub fn deserialize_table<T: DeserializeOwned>(
             Ok(_) => break,
             Err(e) => e,
         };
-        let message = err.message().trim().to_string();
-        let missing = missing_field(&message).map(str::to_string);
-        let mut key = match &missing {
-            // the span is the enclosing table: name the table, then the key itself
-            Some(field) => {
-                let table = err
-                    .span()
-                    .map(|s| table_at(&shown, s.start))
-                    .unwrap_or_default();
-                Some(full(&if table.is_empty() {
-                    field.clone()
-                } else {
-                    format!("{table}.{field}")
-                }))
-            }
-            None => err
-                .span()
-                .and_then(|s| key_at(&shown, s.start))
-                .map(|k| full(&k)),
-        };
-        let location = match exact_text {
-            Some(text) if missing.is_none() => err.span().map(|s| line_col(text, s.start)),
-            _ => key
-                .as_deref()
-                .and_then(|k| source.text.and_then(|t| locate_key_or_table(t, k))),
-        };
-        let mut message = improve(&message);
-        if let Some(field) = &missing {
-            message = format!("missing required key `{field}`");
+        let found = Shown {
+            text: &shown,
+            exact_text,
+            prefix,
+            source,
+            overridden: &overridden,
         }
-        if let Some(k) = &key
-            && let Some(o) = overridden.iter().find(|o| **o == k.as_str())
-        {
-            message.push_str(&format!(" (from --set {o}=…)"));
-        }
-        if key.is_none() && !prefix.is_empty() {
-            key = Some(prefix.to_string());
-        }
-        problems.push(Problem {
-            key: key.clone().unwrap_or_default(),
-            location,
-            message,
-            structural: true,
-        });
-        // a missing key ends the search; a wrongly typed value is replaced by a placeholder of the
-        // expected type (so that a required key does not turn into a missing one); an unknown key
-        // is removed; then look for the next problem
-        let relative = key.as_deref().map(|k| {
-            k.strip_prefix(prefix)
-                .map(|r| r.trim_start_matches('.'))
-                .unwrap_or(k)
-                .to_string()
-        });
-        let fixed = match (&missing, &relative) {
-            (None, Some(k)) if !k.is_empty() => match placeholder(err.message()) {
-                Some(v) => replace_key(&mut doc, k, v),
-                None => remove_key(&mut doc, k),
-            },
-            _ => false,
-        };
-        if !fixed {
+        .problem(&err);
+        problems.push(found.problem);
+        if !fix_key(&mut doc, &err, found.key.as_deref(), found.missing, prefix) {
             break;
         }
     }
@@ -272,6 +214,122 @@ pub fn deserialize_table<T: DeserializeOwned>(
         });
     }
     Err(problems)
+}
+
+/// The full dotted key of `k` under the dotted key `prefix` (`""`: none).
+fn under_prefix(prefix: &str, k: &str) -> String {
+    match (prefix.is_empty(), k.is_empty()) {
+        (true, _) => k.to_string(),
+        (false, true) => prefix.to_string(),
+        (false, false) => format!("{prefix}.{k}"),
+    }
+}
+
+/// The text one round of [`deserialize_table`] deserialized, and what locates its problems.
+struct Shown<'a> {
+    /// The text deserialized.
+    text: &'a str,
+    /// The source text, when `text` is it (spans are exact then).
+    exact_text: Option<&'a str>,
+    /// The dotted key of the table deserialized (`""`: the whole document).
+    prefix: &'a str,
+    /// The document's source.
+    source: &'a Source<'a>,
+    /// The keys the `--set` overrides give.
+    overridden: &'a [&'a str],
+}
+
+/// One structural problem of a round of [`deserialize_table`], with its key.
+struct Found {
+    /// The problem, located and worded.
+    problem: Problem,
+    /// Its full key (the table's when the error names none), if any.
+    key: Option<String>,
+    /// Whether a required key is missing.
+    missing: bool,
+}
+
+impl Shown<'_> {
+    /// The structural problem of `err`, deserializing the text: its full key, located in the
+    /// source text where it occurs there, its message improved (and marked when from `--set`).
+    fn problem(&self, err: &toml::de::Error) -> Found {
+        let (shown, exact_text, prefix) = (self.text, self.exact_text, self.prefix);
+        let full = |k: &str| under_prefix(prefix, k);
+        let message = err.message().trim().to_string();
+        let missing = missing_field(&message).map(str::to_string);
+        let mut key = match &missing {
+            // the span is the enclosing table: name the table, then the key itself
+            Some(field) => {
+                let table = err
+                    .span()
+                    .map(|s| table_at(shown, s.start))
+                    .unwrap_or_default();
+                Some(full(&if table.is_empty() {
+                    field.clone()
+                } else {
+                    format!("{table}.{field}")
+                }))
+            }
+            None => err
+                .span()
+                .and_then(|s| key_at(shown, s.start))
+                .map(|k| full(&k)),
+        };
+        let location = match exact_text {
+            Some(text) if missing.is_none() => err.span().map(|s| line_col(text, s.start)),
+            _ => key
+                .as_deref()
+                .and_then(|k| self.source.text.and_then(|t| locate_key_or_table(t, k))),
+        };
+        let mut message = improve(&message);
+        if let Some(field) = &missing {
+            message = format!("missing required key `{field}`");
+        }
+        if let Some(k) = &key
+            && let Some(o) = self.overridden.iter().find(|o| **o == k.as_str())
+        {
+            message.push_str(&format!(" (from --set {o}=…)"));
+        }
+        if key.is_none() && !prefix.is_empty() {
+            key = Some(prefix.to_string());
+        }
+        Found {
+            problem: Problem {
+                key: key.clone().unwrap_or_default(),
+                location,
+                message,
+                structural: true,
+            },
+            key,
+            missing: missing.is_some(),
+        }
+    }
+}
+
+/// Removes the problem of `err` at the full key `key` from `doc` so that the next round finds the
+/// next problem: whether it could. A missing key ends the search; a wrongly typed value is
+/// replaced by a placeholder of the expected type (so that a required key does not turn into a
+/// missing one); an unknown key is removed.
+fn fix_key(
+    doc: &mut toml::Table,
+    err: &toml::de::Error,
+    key: Option<&str>,
+    missing: bool,
+    prefix: &str,
+) -> bool {
+    let relative = key.map(|k| {
+        k.strip_prefix(prefix)
+            .map(|r| r.trim_start_matches('.'))
+            .unwrap_or(k)
+            .to_string()
+    });
+    match (missing, &relative) {
+        (false, Some(k)) if !k.is_empty() => match placeholder(err.message()) {
+            Some(v) => replace_key(doc, k, v),
+            None => remove_key(doc, k),
+        },
+        _ => false,
+    }
 }
 
 /// Whether `--set` takes a value that is not TOML as a plain string (`kind=elm`,

@@ -210,16 +210,13 @@ pub fn parse_scenario_with(
             .unwrap_or_else(|| "scenario".into())
     });
     let mut c = Checks::new(Some(text), Some(&doc)).with_overrides(overrides);
-    validate(
-        registry,
-        &source,
-        file,
-        &mut c,
+    let origin = Origin {
         path,
         name,
         vehicle_path,
         vehicle,
-    )
+    };
+    validate(registry, &source, file, &mut c, origin)
 }
 
 /// The shape (structural) problems of the component tables of a document whose other sections
@@ -440,184 +437,402 @@ fn read_plant(
         })
 }
 
-#[allow(clippy::too_many_arguments)]
+/// Where a scenario came from and the vehicle it flies: what [`validate`] builds the settings from
+/// besides the file.
+struct Origin<'a> {
+    /// The scenario file (names the file in errors).
+    path: &'a Path,
+    /// The scenario's name (the output folder `results/<name>`).
+    name: String,
+    /// The vehicle file.
+    vehicle_path: PathBuf,
+    /// The vehicle read from it.
+    vehicle: Vehicle,
+}
+
+/// `[run]` in plant steps.
+struct RunSteps {
+    /// Whether `run.dt-s` is valid.
+    dt_ok: bool,
+    /// The plant step \[s\] (1 ms when `run.dt-s` is invalid, to check the periods against).
+    dt: f64,
+    /// Plant steps per control period.
+    control_every: usize,
+    /// Plant steps per recorded trace row.
+    record_every: usize,
+}
+
+/// What the sections' checks and the registry's readers built, each part missing after a problem.
+struct Parts {
+    /// `[run]` in plant steps.
+    steps: RunSteps,
+    /// The trim at the initial condition.
+    trim: Option<Trim>,
+    /// `[controller]`.
+    controller: Option<ControllerSpec>,
+    /// δe⁻ of f_γ (`None`: the trim elevator).
+    elevator_low_pass_tau: Option<f64>,
+    /// `[observer.*]`.
+    observers: [Option<ObserverSpec>; 4],
+    /// `[plant]`.
+    plant: Option<PlantSpec>,
+    /// `[[uncertainty]]` and `[[disturbance]]`.
+    perturbations: Perturbations,
+    /// `[actuator.elevator]` and `[actuator.throttle]`.
+    actuators: Actuators,
+    /// `[actuator]` and `[sensor]`: the engine's paths.
+    paths: EnginePaths,
+}
+
+/// Checks a scenario file section by section and across sections: its settings, or every problem.
 fn validate(
     registry: &Registry,
     source: &Source<'_>,
     f: ScenarioFile,
     c: &mut Checks,
-    path: &Path,
-    name: String,
-    vehicle_path: PathBuf,
-    vehicle: Vehicle,
+    origin: Origin<'_>,
 ) -> Result<Settings, LoadError> {
     // the name becomes the output folder `results/<name>`: one path component
-    c.path_component("name", &name);
-    // [run]
-    let r = &f.run;
-    c.positive("run.t-final-s", r.t_final_s);
-    let dt_ok = c.positive("run.dt-s", r.dt_s);
-    if dt_ok && r.dt_s > 0.05 {
-        c.push(
-            "run.dt-s",
-            format!(
-                "expected at most 0.05 s (the largest plant step hsv integrates), found {}",
-                r.dt_s
-            ),
-        );
-    }
-    let dt = if dt_ok { r.dt_s } else { 1e-3 };
-    let control_every = c.multiple("run.control-period-s", r.control_period_s.unwrap_or(dt), dt);
-    let record_every = c.multiple("run.record-period-s", r.record_period_s, dt);
-    periods_inside_run(c, r);
-    // the run ends at a whole number of steps: t-final must be one
-    if dt_ok && r.t_final_s.is_finite() && r.t_final_s > 0.0 && r.t_final_s / dt <= 1e9 {
-        c.multiple("run.t-final-s", r.t_final_s, dt);
-    }
-    if r.t_final_s.is_finite() && r.t_final_s / dt > 1e9 {
-        c.push(
-            "run.t-final-s",
-            format!(
-                "expected at most 1e9 steps of dt, found {} (t-final-s = {})",
-                num(r.t_final_s / dt),
-                num(r.t_final_s)
-            ),
-        );
-    }
-    // [initial]
-    let i = &f.initial;
-    c.range(
-        "initial.velocity-ft-s",
-        i.velocity_ft_s,
-        1000.0,
-        20000.0,
-        "ft/s",
-    );
-    c.range("initial.altitude-ft", i.altitude_ft, 0.0, 200000.0, "ft");
-    c.finite("initial.velocity-offset-ft-s", i.velocity_offset_ft_s);
-    c.finite("initial.altitude-offset-ft", i.altitude_offset_ft);
-    c.range(
-        "initial.alpha-offset-deg",
-        i.alpha_offset_deg,
-        -10.0,
-        10.0,
-        "deg",
-    );
-    c.range(
-        "initial.gamma-offset-deg",
-        i.gamma_offset_deg,
-        -10.0,
-        10.0,
-        "deg",
-    );
-    // [reference]
-    let rf = &f.reference;
-    c.range(
-        "reference.velocity-command-ft-s",
-        rf.velocity_command_ft_s,
-        1000.0,
-        20000.0,
-        "ft/s",
-    );
-    c.range(
-        "reference.altitude-command-ft",
-        rf.altitude_command_ft,
-        0.0,
-        200000.0,
-        "ft",
-    );
-    c.positive("reference.omega-rad-s", rf.omega_rad_s);
-    c.positive("reference.zeta", rf.zeta);
-    // [limits]
-    let l = &f.limits;
-    c.range(
-        "limits.phi-min",
-        l.phi_min,
-        0.0,
-        PHI_LIMIT_MAX,
-        "(fuel-to-air ratio)",
-    );
-    c.range(
-        "limits.phi-max",
-        l.phi_max,
-        0.0,
-        PHI_LIMIT_MAX,
-        "(fuel-to-air ratio)",
-    );
-    c.range(
-        "limits.delta-e-min-deg",
-        l.delta_e_min_deg,
-        -90.0,
-        90.0,
-        "deg",
-    );
-    c.range(
-        "limits.delta-e-max-deg",
-        l.delta_e_max_deg,
-        -90.0,
-        90.0,
-        "deg",
-    );
-    if l.phi_min >= l.phi_max {
-        c.push(
-            "limits.phi-max",
-            format!(
-                "expected phi-max > phi-min = {}, found {}",
-                l.phi_min, l.phi_max
-            ),
-        );
-    }
-    if l.delta_e_min_deg >= l.delta_e_max_deg {
-        c.push(
-            "limits.delta-e-max-deg",
-            format!(
-                "expected delta-e-max-deg > delta-e-min-deg = {}, found {}",
-                l.delta_e_min_deg, l.delta_e_max_deg
-            ),
-        );
-    }
-    // [envelope]
-    let e = &f.envelope;
-    for (k, v) in [
-        ("envelope.velocity-min-ft-s", e.velocity_min_ft_s),
-        ("envelope.velocity-max-ft-s", e.velocity_max_ft_s),
-        ("envelope.altitude-min-ft", e.altitude_min_ft),
-        ("envelope.altitude-max-ft", e.altitude_max_ft),
-    ] {
-        c.finite(k, v);
-    }
-    if e.velocity_min_ft_s >= e.velocity_max_ft_s {
-        c.push(
-            "envelope.velocity-max-ft-s",
-            "expected velocity-max-ft-s > velocity-min-ft-s".into(),
-        );
-    }
-    if e.altitude_min_ft >= e.altitude_max_ft {
-        c.push(
-            "envelope.altitude-max-ft",
-            "expected altitude-max-ft > altitude-min-ft".into(),
-        );
-    }
-    c.range(
-        "envelope.alpha-max-abs-deg",
-        e.alpha_max_abs_deg,
-        0.0,
-        90.0,
-        "deg",
-    );
-    c.range(
-        "envelope.gamma-max-abs-deg",
-        e.gamma_max_abs_deg,
-        0.0,
-        90.0,
-        "deg",
-    );
-    c.positive("envelope.q-max-abs-deg-s", e.q_max_abs_deg_s);
-
+    c.path_component("name", &origin.name);
+    let steps = f.run.check(c);
+    f.initial.check(c);
+    f.reference.check(c);
+    f.limits.check(c);
+    f.envelope.check(c);
     // trim at the initial condition (needed for the stability check and the initial state)
+    let trim_result = initial_trim(c, &origin.vehicle, &f.initial, &f.limits);
+    if let Some(t) = &trim_result {
+        envelope_contains_start(c, t, &f.initial, &f.reference, &f.envelope);
+    }
+    // [controller], [observer.*], [plant]: the registry's kinds
+    let ctx = ScenarioContext {
+        vehicle: &origin.vehicle,
+        trim: trim_result.as_ref(),
+        dt: steps.dt,
+        t_final: f.run.t_final_s,
+        limits: f.limits.input_limits(),
+    };
+    let (controller, elevator_low_pass_tau) =
+        read_controller(registry, &f.controller, source, &ctx, c);
+    let observers = read_observers(registry, &f.observer, controller.as_ref(), source, c);
+    let plant = read_plant(registry, f.plant.as_ref(), source, &ctx, c);
+    let perturbations = perturbations(c, &f.uncertainty, &f.disturbance, f.run.t_final_s);
+    f.noise.check(c);
+    // [actuator], [sensor]
+    let period = steps.dt * steps.control_every as f64;
+    let (actuators, paths) = actuators_and_paths(c, &f.actuator, &f.sensor, &f.limits, period);
+    actuators_wrap_fahv(c, &actuators, plant.as_ref());
+    if steps.dt_ok {
+        let vehicle_modes = plant.as_ref().is_some_and(|p| p.kind() == "fahv");
+        step_inside_rk4_region(
+            c,
+            steps.dt,
+            vehicle_modes.then_some(&origin.vehicle),
+            &actuators,
+        );
+    }
+    if !c.problems().is_empty() {
+        return Err(invalid_once(c, origin.path));
+    }
+    let parts = Parts {
+        steps,
+        trim: trim_result,
+        controller,
+        elevator_low_pass_tau,
+        observers,
+        plant,
+        perturbations,
+        actuators,
+        paths,
+    };
+    Ok(parts.into_settings(&f, origin))
+}
+
+/// The error of the file at `path` with the problems found, each once (a problem two readers found
+/// — a missing kind: the kind's reader and the shared keys' — is reported once).
+fn invalid_once(c: &mut Checks, path: &Path) -> LoadError {
+    let mut seen = std::collections::HashSet::new();
+    let mut problems = c.take_problems();
+    problems.retain(|p| seen.insert((p.key.clone(), p.message.clone())));
+    LoadError::Invalid {
+        path: path.to_path_buf(),
+        problems,
+    }
+}
+
+impl Parts {
+    /// The settings of file `f` from `origin`, once the checks found no problem (every part present).
+    fn into_settings(self, f: &ScenarioFile, origin: Origin<'_>) -> Settings {
+        let (r, i, rf, e, nf) = (&f.run, &f.initial, &f.reference, &f.envelope, &f.noise);
+        let trim = self.trim.expect("trim present when no problem was found");
+        Settings {
+            name: origin.name,
+            path: Some(origin.path.to_path_buf()),
+            vehicle_path: origin.vehicle_path,
+            vehicle: origin.vehicle,
+            seed: f.seed,
+            t_final: r.t_final_s,
+            dt: self.steps.dt,
+            control_every: self.steps.control_every,
+            record_every: self.steps.record_every,
+            trim,
+            offsets: InitialOffsets {
+                v: i.velocity_offset_ft_s,
+                h: i.altitude_offset_ft,
+                alpha: i.alpha_offset_deg.to_radians(),
+                gamma: i.gamma_offset_deg.to_radians(),
+            },
+            reference: ReferenceSettings {
+                v_command: rf.velocity_command_ft_s,
+                h_command: rf.altitude_command_ft,
+                omega: rf.omega_rad_s,
+                zeta: rf.zeta,
+            },
+            limits: f.limits.input_limits(),
+            envelope: Envelope {
+                v: (e.velocity_min_ft_s, e.velocity_max_ft_s),
+                h: (e.altitude_min_ft, e.altitude_max_ft),
+                alpha_abs: e.alpha_max_abs_deg.to_radians(),
+                gamma_abs: e.gamma_max_abs_deg.to_radians(),
+                q_abs: e.q_max_abs_deg_s.to_radians(),
+            },
+            plant: self.plant.expect("plant present when no problem was found"),
+            controller: self
+                .controller
+                .expect("controller present when no problem was found"),
+            elevator_low_pass_tau: self.elevator_low_pass_tau,
+            observers: self
+                .observers
+                .map(|o| o.expect("observers present when no problem was found")),
+            perturbations: self.perturbations,
+            noise: RigidState {
+                v: nf.v_ft_s,
+                gamma: nf.gamma_deg.to_radians(),
+                h: nf.h_ft,
+                alpha: nf.alpha_deg.to_radians(),
+                q: nf.q_deg_s.to_radians(),
+            },
+            actuators: self.actuators,
+            paths: self.paths,
+        }
+    }
+}
+
+impl file::RunFile {
+    /// `[run]`: a positive duration and step (at most 0.05 s), periods of whole steps no longer
+    /// than the run, a run of whole steps (at most 1e9 of them).
+    fn check(&self, c: &mut Checks) -> RunSteps {
+        let r = self;
+        c.positive("run.t-final-s", r.t_final_s);
+        let dt_ok = c.positive("run.dt-s", r.dt_s);
+        if dt_ok && r.dt_s > 0.05 {
+            c.push(
+                "run.dt-s",
+                format!(
+                    "expected at most 0.05 s (the largest plant step hsv integrates), found {}",
+                    r.dt_s
+                ),
+            );
+        }
+        let dt = if dt_ok { r.dt_s } else { 1e-3 };
+        let control_every =
+            c.multiple("run.control-period-s", r.control_period_s.unwrap_or(dt), dt);
+        let record_every = c.multiple("run.record-period-s", r.record_period_s, dt);
+        periods_inside_run(c, r);
+        // the run ends at a whole number of steps: t-final must be one
+        if dt_ok && r.t_final_s.is_finite() && r.t_final_s > 0.0 && r.t_final_s / dt <= 1e9 {
+            c.multiple("run.t-final-s", r.t_final_s, dt);
+        }
+        if r.t_final_s.is_finite() && r.t_final_s / dt > 1e9 {
+            c.push(
+                "run.t-final-s",
+                format!(
+                    "expected at most 1e9 steps of dt, found {} (t-final-s = {})",
+                    num(r.t_final_s / dt),
+                    num(r.t_final_s)
+                ),
+            );
+        }
+        RunSteps {
+            dt_ok,
+            dt,
+            control_every,
+            record_every,
+        }
+    }
+}
+
+impl file::InitialFile {
+    /// `[initial]`: the flight condition inside the FAHV's range, finite offsets, small angles.
+    fn check(&self, c: &mut Checks) {
+        let i = self;
+        c.range(
+            "initial.velocity-ft-s",
+            i.velocity_ft_s,
+            1000.0,
+            20000.0,
+            "ft/s",
+        );
+        c.range("initial.altitude-ft", i.altitude_ft, 0.0, 200000.0, "ft");
+        c.finite("initial.velocity-offset-ft-s", i.velocity_offset_ft_s);
+        c.finite("initial.altitude-offset-ft", i.altitude_offset_ft);
+        c.range(
+            "initial.alpha-offset-deg",
+            i.alpha_offset_deg,
+            -10.0,
+            10.0,
+            "deg",
+        );
+        c.range(
+            "initial.gamma-offset-deg",
+            i.gamma_offset_deg,
+            -10.0,
+            10.0,
+            "deg",
+        );
+    }
+}
+
+impl file::ReferenceFile {
+    /// `[reference]`: the commands inside the FAHV's range, a positive ω and ζ.
+    fn check(&self, c: &mut Checks) {
+        let rf = self;
+        c.range(
+            "reference.velocity-command-ft-s",
+            rf.velocity_command_ft_s,
+            1000.0,
+            20000.0,
+            "ft/s",
+        );
+        c.range(
+            "reference.altitude-command-ft",
+            rf.altitude_command_ft,
+            0.0,
+            200000.0,
+            "ft",
+        );
+        c.positive("reference.omega-rad-s", rf.omega_rad_s);
+        c.positive("reference.zeta", rf.zeta);
+    }
+}
+
+impl file::LimitsFile {
+    /// `[limits]`: each limit in range, each minimum below its maximum.
+    fn check(&self, c: &mut Checks) {
+        let l = self;
+        c.range(
+            "limits.phi-min",
+            l.phi_min,
+            0.0,
+            PHI_LIMIT_MAX,
+            "(fuel-to-air ratio)",
+        );
+        c.range(
+            "limits.phi-max",
+            l.phi_max,
+            0.0,
+            PHI_LIMIT_MAX,
+            "(fuel-to-air ratio)",
+        );
+        c.range(
+            "limits.delta-e-min-deg",
+            l.delta_e_min_deg,
+            -90.0,
+            90.0,
+            "deg",
+        );
+        c.range(
+            "limits.delta-e-max-deg",
+            l.delta_e_max_deg,
+            -90.0,
+            90.0,
+            "deg",
+        );
+        if l.phi_min >= l.phi_max {
+            c.push(
+                "limits.phi-max",
+                format!(
+                    "expected phi-max > phi-min = {}, found {}",
+                    l.phi_min, l.phi_max
+                ),
+            );
+        }
+        if l.delta_e_min_deg >= l.delta_e_max_deg {
+            c.push(
+                "limits.delta-e-max-deg",
+                format!(
+                    "expected delta-e-max-deg > delta-e-min-deg = {}, found {}",
+                    l.delta_e_min_deg, l.delta_e_max_deg
+                ),
+            );
+        }
+    }
+
+    /// The input limits (δe in radians).
+    fn input_limits(&self) -> InputLimits {
+        InputLimits {
+            phi: (self.phi_min, self.phi_max),
+            delta_e: (
+                self.delta_e_min_deg.to_radians(),
+                self.delta_e_max_deg.to_radians(),
+            ),
+        }
+    }
+}
+
+impl file::EnvelopeFile {
+    /// `[envelope]`: finite bounds, each minimum below its maximum, the angle bounds in range.
+    fn check(&self, c: &mut Checks) {
+        let e = self;
+        for (k, v) in [
+            ("envelope.velocity-min-ft-s", e.velocity_min_ft_s),
+            ("envelope.velocity-max-ft-s", e.velocity_max_ft_s),
+            ("envelope.altitude-min-ft", e.altitude_min_ft),
+            ("envelope.altitude-max-ft", e.altitude_max_ft),
+        ] {
+            c.finite(k, v);
+        }
+        if e.velocity_min_ft_s >= e.velocity_max_ft_s {
+            c.push(
+                "envelope.velocity-max-ft-s",
+                "expected velocity-max-ft-s > velocity-min-ft-s".into(),
+            );
+        }
+        if e.altitude_min_ft >= e.altitude_max_ft {
+            c.push(
+                "envelope.altitude-max-ft",
+                "expected altitude-max-ft > altitude-min-ft".into(),
+            );
+        }
+        c.range(
+            "envelope.alpha-max-abs-deg",
+            e.alpha_max_abs_deg,
+            0.0,
+            90.0,
+            "deg",
+        );
+        c.range(
+            "envelope.gamma-max-abs-deg",
+            e.gamma_max_abs_deg,
+            0.0,
+            90.0,
+            "deg",
+        );
+        c.positive("envelope.q-max-abs-deg-s", e.q_max_abs_deg_s);
+    }
+}
+
+/// The trim at the initial condition of `i` (`None` when that is not finite or has no trim, a
+/// problem at `initial` then), a problem when it lies outside the input limits `l`.
+fn initial_trim(
+    c: &mut Checks,
+    vehicle: &Vehicle,
+    i: &file::InitialFile,
+    l: &file::LimitsFile,
+) -> Option<Trim> {
     let trim_result = if i.velocity_ft_s.is_finite() && i.altitude_ft.is_finite() {
         match trim(
-            &vehicle,
+            vehicle,
             &CoefficientScaling::NOMINAL,
             i.velocity_ft_s,
             i.altitude_ft,
@@ -649,39 +864,38 @@ fn validate(
             );
         }
     }
+    trim_result
+}
 
-    if let Some(t) = &trim_result {
-        envelope_contains_start(c, t, i, rf, e);
-    }
-
-    // [controller], [observer.*], [plant]: the registry's kinds
-    let ctx = ScenarioContext {
-        vehicle: &vehicle,
-        trim: trim_result.as_ref(),
-        dt,
-        t_final: r.t_final_s,
-        limits: InputLimits {
-            phi: (l.phi_min, l.phi_max),
-            delta_e: (
-                l.delta_e_min_deg.to_radians(),
-                l.delta_e_max_deg.to_radians(),
-            ),
-        },
-    };
-    let (controller, elevator_low_pass_tau) =
-        read_controller(registry, &f.controller, source, &ctx, c);
-    let observers = read_observers(registry, &f.observer, controller.as_ref(), source, c);
-    let plant = read_plant(registry, f.plant.as_ref(), source, &ctx, c);
-    // [[uncertainty]], [[disturbance]]
+/// `[[uncertainty]]` then `[[disturbance]]`, each checked against a run of `t_final` \[s\]: the
+/// truth plant's perturbations.
+fn perturbations(
+    c: &mut Checks,
+    uncertainty: &[file::UncertaintyFile],
+    disturbance: &[file::DisturbanceFile],
+    t_final: f64,
+) -> Perturbations {
     let mut perturbations = Perturbations::default();
-    for (n, u) in f.uncertainty.iter().enumerate() {
+    for (n, u) in uncertainty.iter().enumerate() {
+        perturbations.scaling.push(u.check(c, n, t_final));
+    }
+    for (n, d) in disturbance.iter().enumerate() {
+        perturbations.disturbances.push(d.check(c, n, t_final));
+    }
+    perturbations
+}
+
+impl file::UncertaintyFile {
+    /// `uncertainty[n]`: a window inside a run of `t_final` \[s\], factors in [0, 10]; its scaling.
+    fn check(&self, c: &mut Checks, n: usize, t_final: f64) -> ScalingWindow {
+        let u = self;
         let key = |k: &str| format!("uncertainty[{n}].{k}");
         c.window(
             &key("t-start-s"),
             &key("t-end-s"),
             u.t_start_s,
             u.t_end_s,
-            r.t_final_s,
+            t_final,
         );
         for (k, v) in [
             ("lift", u.lift),
@@ -691,7 +905,7 @@ fn validate(
         ] {
             c.range(&key(k), v, 0.0, 10.0, "(factor)");
         }
-        perturbations.scaling.push(ScalingWindow {
+        ScalingWindow {
             t_start: u.t_start_s,
             t_end: u.t_end_s,
             scale: CoefficientScaling {
@@ -700,16 +914,22 @@ fn validate(
                 thrust: u.thrust,
                 moment: u.moment,
             },
-        });
+        }
     }
-    for (n, d) in f.disturbance.iter().enumerate() {
+}
+
+impl file::DisturbanceFile {
+    /// `disturbance[n]`: a window inside a run of `t_final` \[s\], finite values, no key its shape
+    /// does not use; its term.
+    fn check(&self, c: &mut Checks, n: usize, t_final: f64) -> DisturbanceTerm {
+        let d = self;
         let key = |k: &str| format!("disturbance[{n}].{k}");
         c.window(
             &key("t-start-s"),
             &key("t-end-s"),
             d.t_start_s,
             d.t_end_s,
-            r.t_final_s,
+            t_final,
         );
         let channel = match d.channel {
             file::DisturbedChannelFile::V => DisturbedChannel::V,
@@ -744,112 +964,47 @@ fn validate(
             unused,
             &format!("for shape `{}`", d.shape.name()),
         );
-        perturbations.disturbances.push(DisturbanceTerm {
+        DisturbanceTerm {
             channel,
             t_start: d.t_start_s,
             t_end: d.t_end_s,
             shape,
-        });
-    }
-
-    // [noise]
-    let nf = &f.noise;
-    for (k, v) in [
-        ("noise.v-ft-s", nf.v_ft_s),
-        ("noise.gamma-deg", nf.gamma_deg),
-        ("noise.h-ft", nf.h_ft),
-        ("noise.alpha-deg", nf.alpha_deg),
-        ("noise.q-deg-s", nf.q_deg_s),
-    ] {
-        if !(v.is_finite() && v >= 0.0) {
-            c.push(
-                k,
-                format!("expected a finite standard deviation >= 0, found {v}"),
-            );
         }
     }
+}
 
-    // [actuator], [sensor]
-    let period = dt * control_every as f64;
-    let (actuators, paths) = actuators_and_paths(c, &f.actuator, &f.sensor, l, period);
-    if actuators.any() && plant.as_ref().is_some_and(|p| p.kind() != "fahv") {
+impl file::NoiseFile {
+    /// `[noise]`: each standard deviation finite and at least 0.
+    fn check(&self, c: &mut Checks) {
+        let nf = self;
+        for (k, v) in [
+            ("noise.v-ft-s", nf.v_ft_s),
+            ("noise.gamma-deg", nf.gamma_deg),
+            ("noise.h-ft", nf.h_ft),
+            ("noise.alpha-deg", nf.alpha_deg),
+            ("noise.q-deg-s", nf.q_deg_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                c.push(
+                    k,
+                    format!("expected a finite standard deviation >= 0, found {v}"),
+                );
+            }
+        }
+    }
+}
+
+/// `[actuator.elevator]` and `[actuator.throttle]` wrap the FAHV: a problem for another plant.
+fn actuators_wrap_fahv(c: &mut Checks, actuators: &Actuators, plant: Option<&PlantSpec>) {
+    if actuators.any() && plant.is_some_and(|p| p.kind() != "fahv") {
         c.push(
             "actuator",
             format!(
                 "[actuator.elevator] and [actuator.throttle] wrap the FAHV (plant.kind = \"fahv\"), found plant.kind = \"{}\"",
-                plant.as_ref().map(|p| p.kind()).unwrap_or_default()
+                plant.map(|p| p.kind()).unwrap_or_default()
             ),
         );
     }
-
-    if dt_ok {
-        let vehicle_modes = plant.as_ref().is_some_and(|p| p.kind() == "fahv");
-        step_inside_rk4_region(c, dt, vehicle_modes.then_some(&vehicle), &actuators);
-    }
-
-    if !c.problems().is_empty() {
-        // a problem two readers found (a missing kind: the kind's reader and the shared keys') once
-        let mut seen = std::collections::HashSet::new();
-        let mut problems = c.take_problems();
-        problems.retain(|p| seen.insert((p.key.clone(), p.message.clone())));
-        return Err(LoadError::Invalid {
-            path: path.to_path_buf(),
-            problems,
-        });
-    }
-    let trim = trim_result.expect("trim present when no problem was found");
-    Ok(Settings {
-        name,
-        path: Some(path.to_path_buf()),
-        vehicle_path,
-        vehicle,
-        seed: f.seed,
-        t_final: r.t_final_s,
-        dt,
-        control_every,
-        record_every,
-        trim,
-        offsets: InitialOffsets {
-            v: i.velocity_offset_ft_s,
-            h: i.altitude_offset_ft,
-            alpha: i.alpha_offset_deg.to_radians(),
-            gamma: i.gamma_offset_deg.to_radians(),
-        },
-        reference: ReferenceSettings {
-            v_command: rf.velocity_command_ft_s,
-            h_command: rf.altitude_command_ft,
-            omega: rf.omega_rad_s,
-            zeta: rf.zeta,
-        },
-        limits: InputLimits {
-            phi: (l.phi_min, l.phi_max),
-            delta_e: (
-                l.delta_e_min_deg.to_radians(),
-                l.delta_e_max_deg.to_radians(),
-            ),
-        },
-        envelope: Envelope {
-            v: (e.velocity_min_ft_s, e.velocity_max_ft_s),
-            h: (e.altitude_min_ft, e.altitude_max_ft),
-            alpha_abs: e.alpha_max_abs_deg.to_radians(),
-            gamma_abs: e.gamma_max_abs_deg.to_radians(),
-            q_abs: e.q_max_abs_deg_s.to_radians(),
-        },
-        plant: plant.expect("plant present when no problem was found"),
-        controller: controller.expect("controller present when no problem was found"),
-        elevator_low_pass_tau,
-        observers: observers.map(|o| o.expect("observers present when no problem was found")),
-        perturbations,
-        noise: RigidState {
-            v: nf.v_ft_s,
-            gamma: nf.gamma_deg.to_radians(),
-            h: nf.h_ft,
-            alpha: nf.alpha_deg.to_radians(),
-            q: nf.q_deg_s.to_radians(),
-        },
-        actuators,
-        paths,
-    })
 }
 
 /// `[actuator]` and `[sensor]`: the actuators (ω > 0, ζ > 0, rate limits > 0, time constant > 0,

@@ -273,6 +273,223 @@ pub fn fnv1a(parts: &[&[u8]]) -> u64 {
     h
 }
 
+/// The campaign file at `path` is invalid with these problems.
+fn invalid_file(path: &Path, problems: Vec<Problem>) -> LoadError {
+    LoadError::Invalid {
+        path: path.to_path_buf(),
+        problems,
+    }
+}
+
+/// `set`: no key overridden twice (the second would silently replace the first).
+fn set_once(c: &mut Checks, set: &[String]) {
+    for (j, o) in set.iter().enumerate() {
+        let key = |o: &str| o.split_once('=').map(|(k, _)| k.trim().to_string());
+        if let Some(k) = key(o) {
+            if set[..j]
+                .iter()
+                .any(|p| key(p).as_deref() == Some(k.as_str()))
+            {
+                c.push("set", format!("sets `{k}` twice (entry {j}: `{o}`)"));
+            }
+        }
+    }
+}
+
+impl CoefficientsFile {
+    /// `[coefficients]`: the window and each half-width 0 ≤ Δ < 1, each group's factor appended
+    /// to `parameters`; the window \[s\].
+    fn check(&self, c: &mut Checks, parameters: &mut Vec<Parameter>) -> (f64, f64) {
+        let k = self;
+        window(c, "coefficients", k.t_start_s, k.t_end_s);
+        for (name, delta) in [
+            ("lift", k.lift),
+            ("drag", k.drag),
+            ("thrust", k.thrust),
+            ("moment", k.moment),
+        ] {
+            if !(delta.is_finite() && (0.0..1.0).contains(&delta)) {
+                c.push(
+                    &format!("coefficients.{name}"),
+                    format!("expected a half-width 0 <= delta < 1, found {delta}"),
+                );
+            }
+            parameters.push(Parameter {
+                column: format!("k_{name}"),
+                lo: 1.0 - delta,
+                hi: 1.0 + delta,
+                target: Target::Coefficient(name),
+            });
+        }
+        (k.t_start_s, k.t_end_s)
+    }
+}
+
+impl InitialFile {
+    /// `[initial]`: each offset's range within its limit, appended to `parameters`.
+    fn check(&self, c: &mut Checks, parameters: &mut Vec<Parameter>) {
+        let i = self;
+        for (key, column, r, lim, unit) in [
+            (
+                "velocity-offset-ft-s",
+                "dv0_ft_s",
+                &i.velocity_offset_ft_s,
+                1000.0,
+                "ft/s",
+            ),
+            (
+                "altitude-offset-ft",
+                "dh0_ft",
+                &i.altitude_offset_ft,
+                10000.0,
+                "ft",
+            ),
+            (
+                "alpha-offset-deg",
+                "dalpha0_deg",
+                &i.alpha_offset_deg,
+                10.0,
+                "deg",
+            ),
+            (
+                "gamma-offset-deg",
+                "dgamma0_deg",
+                &i.gamma_offset_deg,
+                10.0,
+                "deg",
+            ),
+        ] {
+            let (lo, hi) = range(c, &format!("initial.{key}"), r, -lim, lim, unit);
+            parameters.push(Parameter {
+                column: column.into(),
+                lo,
+                hi,
+                target: Target::Key(format!("initial.{key}")),
+            });
+        }
+    }
+}
+
+impl DisturbanceFile {
+    /// `disturbance[n]`: its channel, window and ranges, the sampled fields appended to
+    /// `parameters`; its fixed part.
+    fn check(&self, c: &mut Checks, n: usize, parameters: &mut Vec<Parameter>) -> DisturbanceSpec {
+        let d = self;
+        let key = |k: &str| format!("disturbance[{n}].{k}");
+        if !matches!(d.channel.as_str(), "v" | "gamma" | "q") {
+            c.push(
+                &key("channel"),
+                format!("expected one of v, gamma, q, found `{}`", d.channel),
+            );
+        }
+        window(c, &format!("disturbance[{n}]"), d.t_start_s, d.t_end_s);
+        let (alo, ahi) = range(
+            c,
+            &key("amplitude"),
+            &d.amplitude,
+            -1e3,
+            1e3,
+            "(channel unit)",
+        );
+        let (wlo, whi) = range(c, &key("omega-rad-s"), &d.omega_rad_s, 0.0, 1e3, "rad/s");
+        let (plo, phi) = range(c, &key("phase-rad"), &d.phase_rad, -100.0, 100.0, "rad");
+        for (field, col, lo, hi) in [
+            ("amplitude", "amplitude", alo, ahi),
+            ("omega-rad-s", "omega_rad_s", wlo, whi),
+            ("phase-rad", "phase_rad", plo, phi),
+        ] {
+            parameters.push(Parameter {
+                column: format!("dist{n}_{col}"),
+                lo,
+                hi,
+                target: Target::Disturbance(n, field),
+            });
+        }
+        DisturbanceSpec {
+            channel: d.channel.clone(),
+            t_start: d.t_start_s,
+            t_end: d.t_end_s,
+        }
+    }
+}
+
+impl NoiseFile {
+    /// `[noise]`: each σ's range in [0, 1e4], appended to `parameters`.
+    fn check(&self, c: &mut Checks, parameters: &mut Vec<Parameter>) {
+        let nz = self;
+        for (key, column, r, unit) in [
+            ("v-ft-s", "noise_v_ft_s", &nz.v_ft_s, "ft/s"),
+            ("gamma-deg", "noise_gamma_deg", &nz.gamma_deg, "deg"),
+            ("h-ft", "noise_h_ft", &nz.h_ft, "ft"),
+            ("alpha-deg", "noise_alpha_deg", &nz.alpha_deg, "deg"),
+            ("q-deg-s", "noise_q_deg_s", &nz.q_deg_s, "deg/s"),
+        ] {
+            let (lo, hi) = range(c, &format!("noise.{key}"), r, 0.0, 1e4, unit);
+            parameters.push(Parameter {
+                column: column.into(),
+                lo,
+                hi,
+                target: Target::Key(format!("noise.{key}")),
+            });
+        }
+    }
+}
+
+/// The base scenario `scenario` of the campaign file `path` (text `text`): its path and text (a
+/// problem at `scenario` when it cannot be read).
+fn read_base_scenario(
+    text: &str,
+    path: &Path,
+    scenario: &str,
+) -> Result<(PathBuf, String), CampaignError> {
+    let base = path.parent().unwrap_or(Path::new("."));
+    let scenario_path = base.join(scenario);
+    let scenario_text = match hsv_scenario::parse::read_input_text(&scenario_path) {
+        Ok(t) => t,
+        Err(LoadError::Io { source, .. }) => {
+            return Err(invalid_file(
+                path,
+                vec![Problem {
+                    key: "scenario".into(),
+                    location: locate_key(text, "scenario"),
+                    message: format!("cannot read {}: {source}", scenario_path.display()),
+                    structural: false,
+                }],
+            )
+            .into());
+        }
+        Err(e) => return Err(e.into()),
+    };
+    Ok((scenario_path, scenario_text))
+}
+
+/// The base scenario's document with the campaign's overrides applied (a problem at `set` of the
+/// campaign file `path`, text `text`, when they cannot be).
+fn base_document(
+    text: &str,
+    path: &Path,
+    scenario_path: &Path,
+    scenario_text: &str,
+    base_overrides: &[String],
+) -> Result<toml::Table, CampaignError> {
+    let mut doc: toml::Table = toml::from_str(scenario_text).map_err(|e| LoadError::Invalid {
+        path: scenario_path.to_path_buf(),
+        problems: vec![toml_problem(scenario_text, &e)],
+    })?;
+    apply_overrides(&mut doc, base_overrides).map_err(|m| {
+        invalid_file(
+            path,
+            vec![Problem {
+                key: "set".into(),
+                location: locate_key(text, "set"),
+                message: m,
+                structural: true,
+            }],
+        )
+    })?;
+    Ok(doc)
+}
+
 impl Campaign {
     /// Loads and validates a campaign file; `extra_overrides` (the command line's `--set`) apply to
     /// the base scenario after the file's `set`.
@@ -287,25 +504,11 @@ impl Campaign {
         path: &Path,
         extra_overrides: &[String],
     ) -> Result<Campaign, CampaignError> {
-        let invalid = |problems| LoadError::Invalid {
-            path: path.to_path_buf(),
-            problems,
-        };
+        let invalid = |problems| invalid_file(path, problems);
         let f: CampaignFile =
             toml::from_str(text).map_err(|e| invalid(vec![toml_problem(text, &e)]))?;
         let mut c = Checks::new(Some(text), None);
-        // an override given twice: the second would silently replace the first
-        for (j, o) in f.set.iter().enumerate() {
-            let key = |o: &str| o.split_once('=').map(|(k, _)| k.trim().to_string());
-            if let Some(k) = key(o) {
-                if f.set[..j]
-                    .iter()
-                    .any(|p| key(p).as_deref() == Some(k.as_str()))
-                {
-                    c.push("set", format!("sets `{k}` twice (entry {j}: `{o}`)"));
-                }
-            }
-        }
+        set_once(&mut c, &f.set);
         if let Some(name) = &f.name {
             // the re-run commands write to results/<name>-flight-<i>
             c.path_component("name", name);
@@ -313,173 +516,28 @@ impl Campaign {
         let mut parameters = Vec::new();
         let mut coefficient_window = None;
         if let Some(k) = &f.coefficients {
-            window(&mut c, "coefficients", k.t_start_s, k.t_end_s);
-            coefficient_window = Some((k.t_start_s, k.t_end_s));
-            for (name, delta) in [
-                ("lift", k.lift),
-                ("drag", k.drag),
-                ("thrust", k.thrust),
-                ("moment", k.moment),
-            ] {
-                if !(delta.is_finite() && (0.0..1.0).contains(&delta)) {
-                    c.push(
-                        &format!("coefficients.{name}"),
-                        format!("expected a half-width 0 <= delta < 1, found {delta}"),
-                    );
-                }
-                parameters.push(Parameter {
-                    column: format!("k_{name}"),
-                    lo: 1.0 - delta,
-                    hi: 1.0 + delta,
-                    target: Target::Coefficient(name),
-                });
-            }
+            coefficient_window = Some(k.check(&mut c, &mut parameters));
         }
         if let Some(i) = &f.initial {
-            for (key, column, r, lim, unit) in [
-                (
-                    "velocity-offset-ft-s",
-                    "dv0_ft_s",
-                    &i.velocity_offset_ft_s,
-                    1000.0,
-                    "ft/s",
-                ),
-                (
-                    "altitude-offset-ft",
-                    "dh0_ft",
-                    &i.altitude_offset_ft,
-                    10000.0,
-                    "ft",
-                ),
-                (
-                    "alpha-offset-deg",
-                    "dalpha0_deg",
-                    &i.alpha_offset_deg,
-                    10.0,
-                    "deg",
-                ),
-                (
-                    "gamma-offset-deg",
-                    "dgamma0_deg",
-                    &i.gamma_offset_deg,
-                    10.0,
-                    "deg",
-                ),
-            ] {
-                let (lo, hi) = range(&mut c, &format!("initial.{key}"), r, -lim, lim, unit);
-                parameters.push(Parameter {
-                    column: column.into(),
-                    lo,
-                    hi,
-                    target: Target::Key(format!("initial.{key}")),
-                });
-            }
+            i.check(&mut c, &mut parameters);
         }
         let mut disturbances = Vec::new();
         for (n, d) in f.disturbance.iter().enumerate() {
-            let key = |k: &str| format!("disturbance[{n}].{k}");
-            if !matches!(d.channel.as_str(), "v" | "gamma" | "q") {
-                c.push(
-                    &key("channel"),
-                    format!("expected one of v, gamma, q, found `{}`", d.channel),
-                );
-            }
-            window(&mut c, &format!("disturbance[{n}]"), d.t_start_s, d.t_end_s);
-            let (alo, ahi) = range(
-                &mut c,
-                &key("amplitude"),
-                &d.amplitude,
-                -1e3,
-                1e3,
-                "(channel unit)",
-            );
-            let (wlo, whi) = range(
-                &mut c,
-                &key("omega-rad-s"),
-                &d.omega_rad_s,
-                0.0,
-                1e3,
-                "rad/s",
-            );
-            let (plo, phi) = range(
-                &mut c,
-                &key("phase-rad"),
-                &d.phase_rad,
-                -100.0,
-                100.0,
-                "rad",
-            );
-            for (field, col, lo, hi) in [
-                ("amplitude", "amplitude", alo, ahi),
-                ("omega-rad-s", "omega_rad_s", wlo, whi),
-                ("phase-rad", "phase_rad", plo, phi),
-            ] {
-                parameters.push(Parameter {
-                    column: format!("dist{n}_{col}"),
-                    lo,
-                    hi,
-                    target: Target::Disturbance(n, field),
-                });
-            }
-            disturbances.push(DisturbanceSpec {
-                channel: d.channel.clone(),
-                t_start: d.t_start_s,
-                t_end: d.t_end_s,
-            });
+            disturbances.push(d.check(&mut c, n, &mut parameters));
         }
         if let Some(nz) = &f.noise {
-            for (key, column, r, unit) in [
-                ("v-ft-s", "noise_v_ft_s", &nz.v_ft_s, "ft/s"),
-                ("gamma-deg", "noise_gamma_deg", &nz.gamma_deg, "deg"),
-                ("h-ft", "noise_h_ft", &nz.h_ft, "ft"),
-                ("alpha-deg", "noise_alpha_deg", &nz.alpha_deg, "deg"),
-                ("q-deg-s", "noise_q_deg_s", &nz.q_deg_s, "deg/s"),
-            ] {
-                let (lo, hi) = range(&mut c, &format!("noise.{key}"), r, 0.0, 1e4, unit);
-                parameters.push(Parameter {
-                    column: column.into(),
-                    lo,
-                    hi,
-                    target: Target::Key(format!("noise.{key}")),
-                });
-            }
+            nz.check(&mut c, &mut parameters);
         }
         if !c.problems().is_empty() {
             return Err(invalid(c.take_problems()).into());
         }
 
         // the base scenario, with the campaign's overrides
-        let base = path.parent().unwrap_or(Path::new("."));
-        let scenario_path = base.join(&f.scenario);
-        let scenario_text = match hsv_scenario::parse::read_input_text(&scenario_path) {
-            Ok(t) => t,
-            Err(LoadError::Io { source, .. }) => {
-                return Err(invalid(vec![Problem {
-                    key: "scenario".into(),
-                    location: locate_key(text, "scenario"),
-                    message: format!("cannot read {}: {source}", scenario_path.display()),
-                    structural: false,
-                }])
-                .into());
-            }
-            Err(e) => return Err(e.into()),
-        };
+        let (scenario_path, scenario_text) = read_base_scenario(text, path, &f.scenario)?;
         let mut base_overrides = f.set.clone();
         base_overrides.extend(extra_overrides.iter().cloned());
         parse_scenario(&scenario_text, &scenario_path, &base_overrides)?;
-        let mut doc: toml::Table =
-            toml::from_str(&scenario_text).map_err(|e| LoadError::Invalid {
-                path: scenario_path.clone(),
-                problems: vec![toml_problem(&scenario_text, &e)],
-            })?;
-        apply_overrides(&mut doc, &base_overrides).map_err(|m| {
-            invalid(vec![Problem {
-                key: "set".into(),
-                location: locate_key(text, "set"),
-                message: m,
-                structural: true,
-            }])
-        })?;
+        let doc = base_document(text, path, &scenario_path, &scenario_text, &base_overrides)?;
         let array = |k: &str| {
             doc.get(k)
                 .and_then(|v| v.as_array())

@@ -37,7 +37,7 @@ use nalgebra::{Complex, DMatrix};
 use crate::loop_margins::DiscreteSiso;
 
 use crate::record::NoRecorder;
-use crate::reference::ConstantReference;
+use crate::reference::{ConstantReference, ReferenceGenerator};
 use crate::simulation::{SimConfig, Simulation};
 use crate::termination::Envelope;
 
@@ -145,14 +145,7 @@ where
     C: FlightController,
     I: Integrator,
 {
-    let config = SimConfig {
-        steps: usize::MAX / 2,
-        envelope: Envelope::UNBOUNDED,
-        record_every: usize::MAX,
-        t0: point.t,
-        metrics_window: None,
-        ..config
-    };
+    let config = linearization_config(config, point.t);
     let (v, h) = (point.reference.v, point.reference.h);
     let ce = config.control_every;
     let mut sim = Simulation::new(
@@ -166,57 +159,149 @@ where
     .with_integrator(integrator);
     // settle on the equilibrium
     let settle = (point.settle_s / config.control_period()).round() as usize;
-    for _ in 0..settle * ce {
+    fly(&mut sim, settle * ce, v, h)?;
+    let nx = sim.state().as_slice().len();
+    let (mut z, nc) = stacked(&sim)?;
+    if z.iter().any(|v| !v.is_finite()) {
+        return Err(ClosedLoopError::NonFinite { v, h });
+    }
+    let layout = Layout {
+        template: *sim.state(),
+        nx,
+        nc,
+    };
+    // F(z): one control period of the engine from z
+    let mut apply = |z: &[f64]| -> Result<Vec<f64>, ClosedLoopError> {
+        load_stacked(&mut sim, &layout, z)?;
+        fly(&mut sim, ce, v, h)?;
+        let (out, _) = stacked(&sim)?;
+        Ok(out)
+    };
+    let n = z.len();
+    let scale: Vec<f64> = z.iter().map(|v| v.abs().max(1.0)).collect();
+    let f0 = apply(&z)?;
+    let residual = scaled_residual(&f0, &z, &scale);
+    let jac = jacobian(&mut z, &scale, n, &mut apply)?;
+    let period = config.control_period();
+    let modes = sorted_modes(&jac, period, v, h, n)?;
+    Ok(ClosedLoopLinearization {
+        v,
+        h,
+        trim_input: point.u,
+        period,
+        dim: n,
+        residual,
+        modes,
+    })
+}
+
+/// `config` for a linearisation about a point at time `t` \[s\]: no step limit, envelope,
+/// recording or metrics window; t₀ = `t`.
+fn linearization_config(config: SimConfig, t: f64) -> SimConfig {
+    SimConfig {
+        steps: usize::MAX / 2,
+        envelope: Envelope::UNBOUNDED,
+        record_every: usize::MAX,
+        t0: t,
+        metrics_window: None,
+        ..config
+    }
+}
+
+/// Flies `sim` over `steps` plant steps: an error when it leaves finite values (at the point
+/// V = `v`, h = `h`).
+fn fly<P, C, R, I>(
+    sim: &mut Simulation<P, C, R, I>,
+    steps: usize,
+    v: f64,
+    h: f64,
+) -> Result<(), ClosedLoopError>
+where
+    P: FlightPlant,
+    C: FlightController,
+    R: ReferenceGenerator,
+    I: Integrator,
+{
+    for _ in 0..steps {
         if sim.step(&mut NoRecorder).is_some() {
             return Err(ClosedLoopError::NonFinite { v, h });
         }
     }
-    let nx = sim.state().as_slice().len();
+    Ok(())
+}
+
+/// Where the parts of the stacked state z lie (module docs).
+struct Layout<S> {
+    /// A plant state, to write z's plant part into.
+    template: S,
+    /// The end of the plant's states (the held input follows).
+    nx: usize,
+    /// The end of the controller's states (the delay lines follow).
+    nc: usize,
+}
+
+/// The stacked state z of `sim` now (module docs: the plant's states, the held input, the
+/// controller's states, the delay lines) and the end of its controller's states.
+fn stacked<P, C, R, I>(sim: &Simulation<P, C, R, I>) -> Result<(Vec<f64>, usize), ClosedLoopError>
+where
+    P: FlightPlant,
+    C: FlightController,
+    R: ReferenceGenerator,
+    I: Integrator,
+{
     let mut z: Vec<f64> = sim.state().as_slice().to_vec();
     let u = sim.applied();
     z.extend([u.phi, u.delta_e]);
     sim.controller().save_state(&mut z)?;
     let nc = z.len();
     sim.save_delays(&mut z);
-    if z.iter().any(|v| !v.is_finite()) {
-        return Err(ClosedLoopError::NonFinite { v, h });
-    }
-    let template = *sim.state();
-    // F(z): one control period of the engine from z
-    let mut apply = |z: &[f64]| -> Result<Vec<f64>, ClosedLoopError> {
-        let mut x = template;
-        x.as_mut_slice().copy_from_slice(&z[..nx]);
-        let u = Command {
-            phi: z[nx],
-            delta_e: z[nx + 1],
-        };
-        let mut c = &z[nx + 2..nc];
-        sim.controller_mut().load_state(&mut c)?;
-        sim.set_state(0, x, u);
-        sim.load_delays(&mut &z[nc..]);
-        for _ in 0..ce {
-            if sim.step(&mut NoRecorder).is_some() {
-                return Err(ClosedLoopError::NonFinite { v, h });
-            }
-        }
-        let mut out = sim.state().as_slice().to_vec();
-        let u1 = sim.applied();
-        out.extend([u1.phi, u1.delta_e]);
-        sim.controller().save_state(&mut out)?;
-        sim.save_delays(&mut out);
-        Ok(out)
+    Ok((z, nc))
+}
+
+/// Sets `sim` to the stacked state `z` (laid out as `layout`, the delay lines to its end) at step 0.
+fn load_stacked<P, C, R, I>(
+    sim: &mut Simulation<P, C, R, I>,
+    layout: &Layout<P::State>,
+    z: &[f64],
+) -> Result<(), ClosedLoopError>
+where
+    P: FlightPlant,
+    C: FlightController,
+    R: ReferenceGenerator,
+    I: Integrator,
+{
+    let Layout { template, nx, nc } = *layout;
+    let mut x = template;
+    x.as_mut_slice().copy_from_slice(&z[..nx]);
+    let u = Command {
+        phi: z[nx],
+        delta_e: z[nx + 1],
     };
-    let n = z.len();
-    let scale: Vec<f64> = z.iter().map(|v| v.abs().max(1.0)).collect();
-    let f0 = apply(&z)?;
-    let residual = f0
-        .iter()
-        .zip(&z)
-        .zip(&scale)
+    let mut c = &z[nx + 2..nc];
+    sim.controller_mut().load_state(&mut c)?;
+    sim.set_state(0, x, u);
+    sim.load_delays(&mut &z[nc..]);
+    Ok(())
+}
+
+/// ‖f − z‖∞ scaled per component by `scale` \[-\] (over the shorter of `f` and `z`).
+fn scaled_residual(f: &[f64], z: &[f64], scale: &[f64]) -> f64 {
+    f.iter()
+        .zip(z)
+        .zip(scale)
         .map(|((a, b), k)| ((a - b) / k).abs())
-        .fold(0.0, f64::max);
-    let jac = jacobian(&mut z, &scale, n, &mut apply)?;
-    let period = config.control_period();
+        .fold(0.0, f64::max)
+}
+
+/// The modes of the one-step map of Jacobian `jac` (dimension `n`, control period `period` \[s\],
+/// at the point V = `v`, h = `h`), sorted by |μ| descending.
+fn sorted_modes(
+    jac: &DMatrix<f64>,
+    period: f64,
+    v: f64,
+    h: f64,
+    n: usize,
+) -> Result<Vec<Mode>, ClosedLoopError> {
     // nalgebra's `complex_eigenvalues` iterates without bound; on some loops (the ELM's weights:
     // n − 1 eigenvalues at μ = 1) it does not converge, so the Schur iteration is capped
     // (and loosened step by step: a subdiagonal below eps·(|h_ii| + |h_jj|) counts as zero)
@@ -233,15 +318,7 @@ where
         })
         .collect();
     modes.sort_by(|a, b| b.mu.norm().total_cmp(&a.mu.norm()));
-    Ok(ClosedLoopLinearization {
-        v,
-        h,
-        trim_input: point.u,
-        period,
-        dim: n,
-        residual,
-        modes,
-    })
+    Ok(modes)
 }
 
 /// An input of the loop: where it is broken.
@@ -362,14 +439,7 @@ where
     C: FlightController,
     I: Integrator,
 {
-    let config = SimConfig {
-        steps: usize::MAX / 2,
-        envelope: Envelope::UNBOUNDED,
-        record_every: usize::MAX,
-        t0: point.t,
-        metrics_window: None,
-        ..config
-    };
+    let config = linearization_config(config, point.t);
     let (v, h) = (point.reference.v, point.reference.h);
     let ce = config.control_every;
     let plant = Broken {
@@ -387,61 +457,34 @@ where
     )
     .with_integrator(integrator);
     let settle = (point.settle_s / config.control_period()).round() as usize;
-    for _ in 0..settle * ce {
-        if sim.step(&mut NoRecorder).is_some() {
-            return Err(ClosedLoopError::NonFinite { v, h });
-        }
-    }
+    fly(&mut sim, settle * ce, v, h)?;
     // the equilibrium's plant input: the external signal starts there
     let e_star = input.get(&sim.plant_input());
     sim.plant().e.set(Some(e_star));
     let nx = sim.state().as_slice().len();
-    let mut z: Vec<f64> = sim.state().as_slice().to_vec();
-    let u = sim.applied();
-    z.extend([u.phi, u.delta_e]);
-    sim.controller().save_state(&mut z)?;
-    let nc = z.len();
-    sim.save_delays(&mut z);
+    let (mut z, nc) = stacked(&sim)?;
     let n = z.len();
     z.push(e_star);
     if z.iter().any(|v| !v.is_finite()) {
         return Err(ClosedLoopError::NonFinite { v, h });
     }
-    let template = *sim.state();
+    let layout = Layout {
+        template: *sim.state(),
+        nx,
+        nc,
+    };
     // (z, e) → (F(z, e), y)
     let mut apply = |ze: &[f64]| -> Result<Vec<f64>, ClosedLoopError> {
-        let mut x = template;
-        x.as_mut_slice().copy_from_slice(&ze[..nx]);
-        let u = Command {
-            phi: ze[nx],
-            delta_e: ze[nx + 1],
-        };
-        let mut c = &ze[nx + 2..nc];
-        sim.controller_mut().load_state(&mut c)?;
-        sim.set_state(0, x, u);
-        sim.load_delays(&mut &ze[nc..n]);
+        load_stacked(&mut sim, &layout, &ze[..n])?;
         sim.plant().e.set(Some(ze[n]));
-        for _ in 0..ce {
-            if sim.step(&mut NoRecorder).is_some() {
-                return Err(ClosedLoopError::NonFinite { v, h });
-            }
-        }
-        let mut out = sim.state().as_slice().to_vec();
-        let u1 = sim.applied();
-        out.extend([u1.phi, u1.delta_e]);
-        sim.controller().save_state(&mut out)?;
-        sim.save_delays(&mut out);
+        fly(&mut sim, ce, v, h)?;
+        let (mut out, _) = stacked(&sim)?;
         out.push(input.get(&sim.plant_input()));
         Ok(out)
     };
     let scale: Vec<f64> = z.iter().map(|v| v.abs().max(1.0)).collect();
     let f0 = apply(&z)?;
-    let residual = f0[..n]
-        .iter()
-        .zip(&z)
-        .zip(&scale)
-        .map(|((a, b), k)| ((a - b) / k).abs())
-        .fold(0.0, f64::max);
+    let residual = scaled_residual(&f0[..n], &z, &scale);
     let jac = jacobian(&mut z, &scale, n + 1, &mut apply)?;
     Ok(BrokenLoop {
         input,

@@ -225,6 +225,22 @@ pub fn loop_margins(sys: &DiscreteSiso) -> Result<LoopMargins, MarginError> {
         return Ok(out);
     }
     let wn = std::f64::consts::PI / sys.period;
+    let pts = frequency_response(sys, wn);
+    let (gains, crossovers) = crossings(sys, &pts, wn);
+    let peak = disk_peak(sys, &pts);
+    (out.gain_up, out.gain_down) = gain_margins(&gains);
+    out.phase = phase_margin(&crossovers);
+    out.delay = delay_margin(&crossovers);
+    out.disk = Some(disk_margin(peak));
+    Ok(out)
+}
+
+/// A point of a frequency response: (ω \[rad/s\], L).
+type Point = (f64, Complex<f64>);
+
+/// L of `sys` on the grid (0, a log grid from [`W_MIN`], the Nyquist frequency `wn`) as (ω, L),
+/// where it is defined.
+fn frequency_response(sys: &DiscreteSiso, wn: f64) -> Vec<Point> {
     // the grid: 0, a log grid from W_MIN, the Nyquist frequency
     let mut grid = vec![0.0];
     if W_MIN < wn {
@@ -233,10 +249,15 @@ pub fn loop_margins(sys: &DiscreteSiso) -> Result<LoopMargins, MarginError> {
         grid.extend((0..k).map(|i| W_MIN * 10f64.powf(decades * i as f64 / k as f64)));
     }
     grid.push(wn);
-    let pts: Vec<(f64, Complex<f64>)> = grid
-        .iter()
+    grid.iter()
         .filter_map(|&w| sys.response(w).map(|l| (w, l)))
-        .collect();
+        .collect()
+}
+
+/// The crossings of the response `pts` of `sys` (Nyquist frequency `wn`), refined by bisection:
+/// the factors g = −1/L that destabilise the loop at its phase crossovers, as (g, ω) (the
+/// real-axis ends first), and the gain crossovers, as (ω, L).
+fn crossings(sys: &DiscreteSiso, pts: &[Point], wn: f64) -> (Vec<(f64, f64)>, Vec<Point>) {
     let mut gains: Vec<(f64, f64)> = Vec::new(); // (g, ω)
     let mut consider = |w: f64, l: Complex<f64>| {
         if l.re < 0.0 {
@@ -249,9 +270,7 @@ pub fn loop_margins(sys: &DiscreteSiso) -> Result<LoopMargins, MarginError> {
             consider(w, l);
         }
     }
-    let mut crossovers: Vec<(f64, Complex<f64>)> = Vec::new();
-    let mut peak = (0.0, 0.0); // (|S − T|, ω)
-    let st = |l: Complex<f64>| ((Complex::new(1.0, 0.0) - l) / (Complex::new(1.0, 0.0) + l)).norm();
+    let mut crossovers: Vec<Point> = Vec::new();
     for win in pts.windows(2) {
         let ((w0, l0), (w1, l1)) = (win[0], win[1]);
         // phase crossover: Im L changes sign (not at the real-axis ends, handled above)
@@ -269,9 +288,21 @@ pub fn loop_margins(sys: &DiscreteSiso) -> Result<LoopMargins, MarginError> {
             }
         }
     }
+    (gains, crossovers)
+}
+
+/// |S − T| = |(1 − L)/(1 + L)| at L.
+fn s_minus_t(l: Complex<f64>) -> f64 {
+    ((Complex::new(1.0, 0.0) - l) / (Complex::new(1.0, 0.0) + l)).norm()
+}
+
+/// The peak of |S − T| over the response `pts` of `sys`, as (|S − T|, ω): the grid's, refined by
+/// golden section between its grid neighbours.
+fn disk_peak(sys: &DiscreteSiso, pts: &[Point]) -> (f64, f64) {
+    let mut peak = (0.0, 0.0); // (|S − T|, ω)
     let mut at = None;
     for (i, &(w, l)) in pts.iter().enumerate() {
-        let v = st(l);
+        let v = s_minus_t(l);
         if v > peak.0 {
             peak = (v, w);
             at = Some(i);
@@ -283,7 +314,7 @@ pub fn loop_margins(sys: &DiscreteSiso) -> Result<LoopMargins, MarginError> {
             pts[i.saturating_sub(1)].0,
             pts[(i + 1).min(pts.len() - 1)].0,
         );
-        let g = |w: f64| sys.response(w).map_or(0.0, st);
+        let g = |w: f64| sys.response(w).map_or(0.0, s_minus_t);
         let r = (5f64.sqrt() - 1.0) / 2.0;
         for _ in 0..BISECTIONS {
             let (c, d) = (b - r * (b - a), a + r * (b - a));
@@ -298,25 +329,36 @@ pub fn loop_margins(sys: &DiscreteSiso) -> Result<LoopMargins, MarginError> {
             peak = (g(w), w);
         }
     }
+    peak
+}
+
+/// The upward (smallest g > 1) and downward (largest g < 1) gain margins of the destabilising
+/// factors `gains`, as (g, ω).
+fn gain_margins(gains: &[(f64, f64)]) -> (Option<GainMargin>, Option<GainMargin>) {
     let gm = |(g, w): (f64, f64)| GainMargin {
         factor: g,
         db: 20.0 * g.log10(),
         frequency_rad_s: w,
     };
-    out.gain_up = gains
+    let up = gains
         .iter()
         .filter(|(g, _)| *g > 1.0)
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .copied()
         .map(gm);
-    out.gain_down = gains
+    let down = gains
         .iter()
         .filter(|(g, _)| *g < 1.0)
         .max_by(|a, b| a.0.total_cmp(&b.0))
         .copied()
         .map(gm);
+    (up, down)
+}
+
+/// The phase margin of smallest magnitude over the gain crossovers `crossovers`, as (ω, L).
+fn phase_margin(crossovers: &[Point]) -> Option<PhaseMargin> {
     let two_pi = 2.0 * std::f64::consts::PI;
-    out.phase = crossovers
+    crossovers
         .iter()
         .map(|&(w, l)| {
             let mut pm = l.arg() + std::f64::consts::PI; // (0, 2π]
@@ -328,24 +370,32 @@ pub fn loop_margins(sys: &DiscreteSiso) -> Result<LoopMargins, MarginError> {
                 frequency_rad_s: w,
             }
         })
-        .min_by(|a, b| a.deg.abs().total_cmp(&b.deg.abs()));
-    out.delay = crossovers
+        .min_by(|a, b| a.deg.abs().total_cmp(&b.deg.abs()))
+}
+
+/// The smallest delay margin over the gain crossovers `crossovers` above ω = 0, as (ω, L).
+fn delay_margin(crossovers: &[Point]) -> Option<DelayMargin> {
+    let two_pi = 2.0 * std::f64::consts::PI;
+    crossovers
         .iter()
         .filter(|(w, _)| *w > 0.0)
         .map(|&(w, l)| DelayMargin {
             seconds: (l.arg() + std::f64::consts::PI).rem_euclid(two_pi) / w,
             frequency_rad_s: w,
         })
-        .min_by(|a, b| a.seconds.total_cmp(&b.seconds));
+        .min_by(|a, b| a.seconds.total_cmp(&b.seconds))
+}
+
+/// The symmetric disk margin of the peak (|S − T|, ω).
+fn disk_margin(peak: (f64, f64)) -> DiskMargin {
     let alpha = 2.0 / peak.0;
-    out.disk = Some(DiskMargin {
+    DiskMargin {
         alpha,
         gain_low_db: 20.0 * ((2.0 - alpha) / (2.0 + alpha)).max(0.0).log10(),
         gain_high_db: (alpha < 2.0).then(|| 20.0 * ((2.0 + alpha) / (2.0 - alpha)).log10()),
         phase_deg: (2.0 * (alpha / 2.0).atan()).to_degrees(),
         frequency_rad_s: peak.1,
-    });
-    Ok(out)
+    }
 }
 
 #[cfg(test)]

@@ -703,6 +703,9 @@ exec "$real" "$@"
     Ok((wrapper, frozen))
 }
 
+/// How long the test waits for the jobs of one submission.
+const LIMIT: Duration = Duration::from_secs(300);
+
 /// `cargo xtask slurm-test`.
 pub fn slurm_test(args: &[String]) -> Result<()> {
     if let Some(a) = args.first() {
@@ -717,6 +720,29 @@ pub fn slurm_test(args: &[String]) -> Result<()> {
     v.arg("-V");
     println!("version    {}", output(v)?.trim());
 
+    let hsv_bin = build_hsv()?;
+
+    let cl = start_cluster(
+        &work.join("cluster"),
+        &std::env::temp_dir().join(format!("hsv-slurm-{}", std::process::id())),
+    )?;
+
+    let reference = work.join("unsharded");
+    fly_reference(&hsv_bin, &reference)?;
+    let reference_csv = reference.join("flights.csv");
+
+    // 1. the whole campaign
+    whole_campaign(&cl, &work, &hsv_bin, &reference_csv)?;
+
+    // 2. one shard cancelled mid-run, then the array resubmitted
+    cancelled_and_resubmitted(&cl, &work, &hsv_bin, &reference_csv)?;
+    drop(cl);
+    println!("slurm-test passed in {:.1} s", t0.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// Builds the release `hsv`: its path.
+fn build_hsv() -> Result<PathBuf> {
     let mut b = cargo();
     b.args([
         "build",
@@ -728,16 +754,13 @@ pub fn slurm_test(args: &[String]) -> Result<()> {
         "hsv",
     ]);
     status(b)?;
-    let hsv_bin = target_dir().join("release/hsv");
+    Ok(target_dir().join("release/hsv"))
+}
 
-    let cl = start_cluster(
-        &work.join("cluster"),
-        &std::env::temp_dir().join(format!("hsv-slurm-{}", std::process::id())),
-    )?;
-
-    let reference = work.join("unsharded");
+/// Flies the reference: the unsharded campaign on this machine, into `reference`.
+fn fly_reference(hsv_bin: &Path, reference: &Path) -> Result<()> {
     let t = Instant::now();
-    let mut r = Command::new(&hsv_bin);
+    let mut r = Command::new(hsv_bin);
     r.current_dir(root())
         .args([
             "campaign",
@@ -748,23 +771,23 @@ pub fn slurm_test(args: &[String]) -> Result<()> {
             "2",
             "--out",
         ])
-        .arg(&reference)
+        .arg(reference)
         .args(["--set", SHORTEN]);
     output(r).context("the unsharded reference run")?;
     println!(
         "reference  {CAMPAIGN} --runs {RUNS} --set {SHORTEN}, unsharded, 2 threads: {:.1} s",
         t.elapsed().as_secs_f64()
     );
-    let reference_csv = reference.join("flights.csv");
+    Ok(())
+}
 
-    let limit = Duration::from_secs(300);
-
-    // 1. the whole campaign
+/// The whole campaign in shards, then the merge: its `flights.csv` identical to the reference's.
+fn whole_campaign(cl: &Cluster, work: &Path, hsv_bin: &Path, reference_csv: &Path) -> Result<()> {
     println!("== {SHARDS} shards, then the merge");
     let out_a = work.join("sharded");
     let t = Instant::now();
-    let (a, m) = submit(&cl, &out_a, &hsv_bin)?;
-    let (ja, jm) = watch(&cl, &a, &m, limit, |ja, jm| {
+    let (a, m) = submit(cl, &out_a, hsv_bin)?;
+    let (ja, jm) = watch(cl, &a, &m, LIMIT, |ja, jm| {
         (array_final(ja) && jm.iter().all(is_final))
             || jm.iter().any(|j| j.reason.contains("Never"))
     })?;
@@ -773,52 +796,32 @@ pub fn slurm_test(args: &[String]) -> Result<()> {
     println!("finished   in {:.1} s", t.elapsed().as_secs_f64());
     compare(
         &out_a.join("all/flights.csv"),
-        &reference_csv,
+        reference_csv,
         "merged, 4 shards",
-    )?;
+    )
+}
 
-    // 2. one shard cancelled mid-run, then the array resubmitted
+/// Whether `j` is the task of the shard cancelled mid-run.
+fn is_cancelled(j: &Job) -> bool {
+    let task = CANCELLED.to_string();
+    j.task.as_deref() == Some(task.as_str())
+}
+
+/// One shard frozen mid-run and cancelled, the merge waiting on it cancelled, the same command
+/// resubmitted: the other shards skipped, the merged `flights.csv` identical to the reference's.
+fn cancelled_and_resubmitted(
+    cl: &Cluster,
+    work: &Path,
+    hsv_bin: &Path,
+    reference_csv: &Path,
+) -> Result<()> {
     println!("== shard {CANCELLED} cancelled mid-run, the array resubmitted");
     let out_b = work.join("cancelled");
-    let (wrapper, frozen) = freezing_wrapper(&work, &hsv_bin)?;
+    let (wrapper, frozen) = freezing_wrapper(work, hsv_bin)?;
     let t = Instant::now();
-    let (a, m) = submit(&cl, &out_b, &wrapper)?;
-    let task = CANCELLED.to_string();
-    let is_cancelled = |j: &Job| j.task.as_deref() == Some(task.as_str());
-    let (ja, _) = watch(&cl, &a, &m, limit, |ja, _| {
-        ja.iter()
-            .any(|j| is_cancelled(j) && (is_final(j) || (j.state == "RUNNING" && frozen.exists())))
-    })?;
-    if let Some(j) = ja.iter().find(|j| is_cancelled(j) && j.state != "RUNNING") {
-        bail!(
-            "shard {CANCELLED} ended {} before it could be frozen; last lines of its log:\n{}",
-            j.state,
-            tail(
-                &out_b.join(format!("logs/shard-{CANCELLED}.job-{a}.out")),
-                20
-            )
-        );
-    }
-    let pid = fs::read_to_string(&frozen).unwrap_or_default();
-    // hsv writes its outputs only when every flight is done: none yet means it was mid-run
-    let finished = fs::read_dir(&out_b)
-        .with_context(|| format!("reading {}", out_b.display()))?
-        .flatten()
-        .any(|e| {
-            e.file_name()
-                .to_string_lossy()
-                .starts_with(&format!(".shard-{CANCELLED}.partial."))
-                && e.path().join("flights.csv").exists()
-        });
-    if finished {
-        bail!("shard {CANCELLED}'s hsv had finished its flights before it was frozen");
-    }
-    println!(
-        "running    shard {CANCELLED}: hsv (pid {}) frozen mid-flight, no outputs yet; scancel {a}_{CANCELLED}",
-        pid.trim()
-    );
-    cl.run("scancel", &[&format!("{a}_{CANCELLED}")])?;
-    let (ja, jm) = watch(&cl, &a, &m, limit, |ja, jm| {
+    let (a, m) = submit(cl, &out_b, &wrapper)?;
+    let pid = cancel_frozen_shard(cl, &out_b, &frozen, &a, &m)?;
+    let (ja, jm) = watch(cl, &a, &m, LIMIT, |ja, jm| {
         array_final(ja) && jm.iter().any(|j| is_final(j) || j.reason.contains("Never"))
     })?;
     for j in &ja {
@@ -849,13 +852,74 @@ pub fn slurm_test(args: &[String]) -> Result<()> {
     if jm.iter().any(|j| !is_final(j)) {
         cl.run("scancel", &[&m])?;
     }
-    let (a2, m2) = submit(&cl, &out_b, &wrapper)?;
-    let (ja, jm) = watch(&cl, &a2, &m2, limit, |ja, jm| {
+    resubmit(cl, &out_b, &wrapper)?;
+    println!(
+        "finished   in {:.1} s (both submissions)",
+        t.elapsed().as_secs_f64()
+    );
+    compare(
+        &out_b.join("all/flights.csv"),
+        reference_csv,
+        "merged after the cancelled shard was resubmitted",
+    )
+}
+
+/// Waits until the cancelled shard of array `a` (merge `m`, outputs in `out_b`) is frozen
+/// mid-flight (its hsv's pid written to `frozen`), checks it has no outputs yet and cancels it:
+/// the pid as written.
+fn cancel_frozen_shard(
+    cl: &Cluster,
+    out_b: &Path,
+    frozen: &Path,
+    a: &str,
+    m: &str,
+) -> Result<String> {
+    let (ja, _) = watch(cl, a, m, LIMIT, |ja, _| {
+        ja.iter()
+            .any(|j| is_cancelled(j) && (is_final(j) || (j.state == "RUNNING" && frozen.exists())))
+    })?;
+    if let Some(j) = ja.iter().find(|j| is_cancelled(j) && j.state != "RUNNING") {
+        bail!(
+            "shard {CANCELLED} ended {} before it could be frozen; last lines of its log:\n{}",
+            j.state,
+            tail(
+                &out_b.join(format!("logs/shard-{CANCELLED}.job-{a}.out")),
+                20
+            )
+        );
+    }
+    let pid = fs::read_to_string(frozen).unwrap_or_default();
+    // hsv writes its outputs only when every flight is done: none yet means it was mid-run
+    let finished = fs::read_dir(out_b)
+        .with_context(|| format!("reading {}", out_b.display()))?
+        .flatten()
+        .any(|e| {
+            e.file_name()
+                .to_string_lossy()
+                .starts_with(&format!(".shard-{CANCELLED}.partial."))
+                && e.path().join("flights.csv").exists()
+        });
+    if finished {
+        bail!("shard {CANCELLED}'s hsv had finished its flights before it was frozen");
+    }
+    println!(
+        "running    shard {CANCELLED}: hsv (pid {}) frozen mid-flight, no outputs yet; scancel {a}_{CANCELLED}",
+        pid.trim()
+    );
+    cl.run("scancel", &[&format!("{a}_{CANCELLED}")])?;
+    Ok(pid)
+}
+
+/// Submits the campaign again into `out_b` (through `wrapper`): every job completes, the
+/// cancelled shard re-runs and the others are skipped.
+fn resubmit(cl: &Cluster, out_b: &Path, wrapper: &Path) -> Result<()> {
+    let (a2, m2) = submit(cl, out_b, wrapper)?;
+    let (ja, jm) = watch(cl, &a2, &m2, LIMIT, |ja, jm| {
         (array_final(ja) && jm.iter().all(is_final))
             || jm.iter().any(|j| j.reason.contains("Never"))
     })?;
-    require_completed(&ja, &out_b, &a2)?;
-    require_completed(&jm, &out_b, &a2)?;
+    require_completed(&ja, out_b, &a2)?;
+    require_completed(&jm, out_b, &a2)?;
     for i in 0..SHARDS {
         let log = out_b.join(format!("logs/shard-{i}.job-{a2}.out"));
         let text =
@@ -878,16 +942,5 @@ pub fn slurm_test(args: &[String]) -> Result<()> {
             }
         );
     }
-    println!(
-        "finished   in {:.1} s (both submissions)",
-        t.elapsed().as_secs_f64()
-    );
-    compare(
-        &out_b.join("all/flights.csv"),
-        &reference_csv,
-        "merged after the cancelled shard was resubmitted",
-    )?;
-    drop(cl);
-    println!("slurm-test passed in {:.1} s", t0.elapsed().as_secs_f64());
     Ok(())
 }

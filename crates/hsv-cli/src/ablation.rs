@@ -582,29 +582,23 @@ pub(crate) fn ablation_section() -> Section {
     }
 }
 
-/// `hsv ablation`.
-pub fn ablation_cmd(a: AblationArgs) -> Result<ExitCode> {
-    let root = hsv_scenario::workspace_root();
-    let at_root = |p: &Path| {
-        if p.is_relative() && !p.exists() {
-            root.join(p)
-        } else {
-            p.to_path_buf()
-        }
-    };
-    let manifest = at_root(&a.manifest);
-    let tuning = at_root(&a.tuning);
-    let variant = variant_set(&tuning, &a.variant)?;
-    let mut extra = Vec::new();
-    if let Some(t) = a.t_final {
-        extra.push(format!("run.t-final-s={t}"));
+/// `p` as given, or under the workspace `root` when it is relative and does not exist as given.
+fn at_root(root: &Path, p: &Path) -> PathBuf {
+    if p.is_relative() && !p.exists() {
+        root.join(p)
+    } else {
+        p.to_path_buf()
     }
+}
+
+/// The methods to fly: the manifest's Case 1 methods by label, then the scenario files.
+fn chosen_methods(a: &AblationArgs, root: &Path, manifest: &Path) -> Result<Vec<Method>> {
     let wanted: Vec<String> = if a.methods.is_empty() {
         DEFAULT_METHODS.iter().map(|s| s.to_string()).collect()
     } else {
         a.methods.clone()
     };
-    let mut all = crate::report::case_methods(&manifest, "case1")?;
+    let mut all = crate::report::case_methods(manifest, "case1")?;
     let mut methods: Vec<Method> = Vec::new();
     for w in &wanted {
         let Some(i) = all.iter().position(|m| &m.label == w) else {
@@ -622,13 +616,42 @@ pub fn ablation_cmd(a: AblationArgs) -> Result<ExitCode> {
         });
     }
     for p in &a.scenarios {
-        let p = at_root(p);
+        let p = at_root(root, p);
         let name = hsv_scenario::load_scenario(&p, &[])?.name;
         methods.push(Method {
             label: format!("{name} (own scenario)"),
             load: Box::new(move |set| Ok(hsv_scenario::load_scenario(&p, set)?)),
         });
     }
+    Ok(methods)
+}
+
+/// The `hsv ablation` command line that reproduces the run (as the section quotes it).
+fn command_line(a: &AblationArgs) -> String {
+    let mut command = format!("hsv ablation --variant {}", a.variant);
+    for m in &a.methods {
+        let _ = write!(command, " --method '{m}'");
+    }
+    for p in &a.scenarios {
+        let _ = write!(command, " --scenario {}", p.display());
+    }
+    if a.results.is_some() {
+        command.push_str(" --results docs/results.md");
+    }
+    command
+}
+
+/// `hsv ablation`.
+pub fn ablation_cmd(a: AblationArgs) -> Result<ExitCode> {
+    let root = hsv_scenario::workspace_root();
+    let manifest = at_root(&root, &a.manifest);
+    let tuning = at_root(&root, &a.tuning);
+    let variant = variant_set(&tuning, &a.variant)?;
+    let mut extra = Vec::new();
+    if let Some(t) = a.t_final {
+        extra.push(format!("run.t-final-s={t}"));
+    }
+    let methods = chosen_methods(&a, &root, &manifest)?;
     let rows = rows();
     let jobs = a
         .jobs
@@ -649,16 +672,7 @@ pub fn ablation_cmd(a: AblationArgs) -> Result<ExitCode> {
     })?;
     let elapsed = started.elapsed().as_secs_f64();
     let labels: Vec<String> = methods.iter().map(|m| m.label.clone()).collect();
-    let mut command = format!("hsv ablation --variant {}", a.variant);
-    for m in &a.methods {
-        let _ = write!(command, " --method '{m}'");
-    }
-    for p in &a.scenarios {
-        let _ = write!(command, " --scenario {}", p.display());
-    }
-    if a.results.is_some() {
-        command.push_str(" --results docs/results.md");
-    }
+    let command = command_line(&a);
     let md = section(&cells, &labels, &rows, &command, &variant, None);
     println!("{md}");
     eprintln!("{} runs in {elapsed:.0} s on {jobs} threads", cells.len());

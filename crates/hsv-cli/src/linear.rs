@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use hsv_aero::CoefficientScaling;
+use hsv_aero::{CoefficientScaling, Vehicle};
 use hsv_core::Command as Input;
 use hsv_dynamics::{FahvPlant, idx, linearize, trim};
 use hsv_scenario::linear::{Cplx, report_of_linearization, trim_report};
@@ -122,10 +122,9 @@ fn fmt_c(c: &Cplx) -> String {
     }
 }
 
-/// `hsv linearize`.
-pub fn linearize_cmd(a: LinearizeArgs) -> Result<ExitCode> {
-    let veh = load_vehicle(&a.vehicle)?;
-    let (x, u) = match (&a.state, &a.input) {
+/// The operating point of `hsv linearize`: the given --state and --input, or the level trim.
+fn operating_point(a: &LinearizeArgs, veh: &Vehicle) -> Result<([f64; 11], Input)> {
+    let point = match (&a.state, &a.input) {
         (Some(s), Some(i)) if !a.at_trim => {
             if s.len() != 11 {
                 bail!(
@@ -154,12 +153,19 @@ pub fn linearize_cmd(a: LinearizeArgs) -> Result<ExitCode> {
             )
         }
         (None, None) => {
-            let t = trim(&veh, &CoefficientScaling::NOMINAL, a.velocity, a.altitude)
+            let t = trim(veh, &CoefficientScaling::NOMINAL, a.velocity, a.altitude)
                 .context("trimming for --at-trim")?;
             (t.state(), t.input())
         }
         _ => bail!("give both --state and --input, or neither (then the trim point is used)"),
     };
+    Ok(point)
+}
+
+/// `hsv linearize`.
+pub fn linearize_cmd(a: LinearizeArgs) -> Result<ExitCode> {
+    let veh = load_vehicle(&a.vehicle)?;
+    let (x, u) = operating_point(&a, &veh)?;
     let plant = FahvPlant::nominal(veh.clone());
     let mut names: Vec<&'static str> = idx::NAMES.to_vec();
     let (lin_a, lin_b, state) = match &a.scenario {

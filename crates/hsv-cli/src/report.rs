@@ -419,33 +419,9 @@ fn decimate(t: &Table, every: usize) -> Result<Table> {
     Ok(Table::from_columns(t.names().to_vec(), cols)?)
 }
 
-/// `hsv report`.
-pub fn report_cmd(a: ReportArgs) -> Result<ExitCode> {
-    let start = Instant::now();
-    let manifest = load_manifest(&a.manifest)?;
-    let base = a.manifest.parent().unwrap_or(Path::new(".")).to_path_buf();
-    let jobs = jobs_of(&manifest, &base, a.quick);
-    // every scenario must load before anything runs or is written
-    for j in &jobs {
-        load_method(&j.scenario, j.control.as_deref(), &j.set).with_context(|| {
-            format!(
-                "case `{}`, method `{}`",
-                manifest.cases[j.case].id, j.method
-            )
-        })?;
-    }
-    // one report at a time into a folder
-    let _lock = hsv_scenario::output::lock_output_dir(&a.out)
-        .with_context(|| format!("writing the report into {}", a.out.display()))?;
-    let threads = a
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .clamp(1, jobs.len().max(1));
-    eprintln!(
-        "report: {} runs on {threads} threads{}",
-        jobs.len(),
-        if a.quick { " (quick mode)" } else { "" }
-    );
+/// Flies the jobs on `threads` threads, printing each run as it ends; a job a signal stopped before
+/// it began is `None`.
+fn run_jobs(manifest: &Manifest, jobs: &[Job], threads: usize) -> Vec<Option<Result<Done>>> {
     let next = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Result<Done>>>> =
@@ -480,7 +456,77 @@ pub fn report_cmd(a: ReportArgs) -> Result<ExitCode> {
             });
         }
     });
-    let results = results.into_inner().expect("no worker panics");
+    results.into_inner().expect("no worker panics")
+}
+
+/// Renders the figures of every case into `out/figures`: the files written.
+fn write_figures(
+    out: &Path,
+    manifest: &Manifest,
+    jobs: &[Job],
+    results: &[Done],
+) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(out.join("figures"))
+        .with_context(|| format!("creating {}", out.display()))?;
+    let mut figure_files = Vec::new();
+    for (ci, c) in manifest.cases.iter().enumerate() {
+        let runs: Vec<(&str, &Table)> = c
+            .figure_methods
+            .iter()
+            .filter_map(|id| {
+                jobs.iter()
+                    .zip(results)
+                    .find(|(j, _)| j.case == ci && j.seed.is_none() && &j.method == id)
+                    .and_then(|(_, d)| d.table.as_ref())
+                    .map(|t| (manifest.methods[id].label.as_str(), t))
+            })
+            .collect();
+        for f in &c.figures {
+            let fig = match f.kind {
+                FigureKind::Velocity => figures::velocity_tracking(&runs)?,
+                FigureKind::Altitude => figures::altitude_tracking(&runs)?,
+                FigureKind::Surfaces => figures::sliding_surfaces(&runs)?,
+                FigureKind::Inputs => figures::inputs(&runs)?,
+                FigureKind::Estimates => figures::disturbance_estimates(&runs)?,
+            };
+            let stem = out
+                .join("figures")
+                .join(format!("fig{:02}-{}-{}", f.number, c.id, f.kind));
+            let fig = titled(fig, f.number, &c.title);
+            figure_files.extend(render(&fig, &stem)?);
+        }
+    }
+    Ok(figure_files)
+}
+
+/// `hsv report`.
+pub fn report_cmd(a: ReportArgs) -> Result<ExitCode> {
+    let start = Instant::now();
+    let manifest = load_manifest(&a.manifest)?;
+    let base = a.manifest.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let jobs = jobs_of(&manifest, &base, a.quick);
+    // every scenario must load before anything runs or is written
+    for j in &jobs {
+        load_method(&j.scenario, j.control.as_deref(), &j.set).with_context(|| {
+            format!(
+                "case `{}`, method `{}`",
+                manifest.cases[j.case].id, j.method
+            )
+        })?;
+    }
+    // one report at a time into a folder
+    let _lock = hsv_scenario::output::lock_output_dir(&a.out)
+        .with_context(|| format!("writing the report into {}", a.out.display()))?;
+    let threads = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .clamp(1, jobs.len().max(1));
+    eprintln!(
+        "report: {} runs on {threads} threads{}",
+        jobs.len(),
+        if a.quick { " (quick mode)" } else { "" }
+    );
+    let results = run_jobs(&manifest, &jobs, threads);
     if results.iter().any(Option::is_none) {
         // stopped by a signal: the finished runs' metrics are kept beside the report, which is
         // left as it was
@@ -499,37 +545,7 @@ pub fn report_cmd(a: ReportArgs) -> Result<ExitCode> {
         })
         .collect::<Result<_>>()?;
 
-    std::fs::create_dir_all(a.out.join("figures"))
-        .with_context(|| format!("creating {}", a.out.display()))?;
-    let mut figure_files = Vec::new();
-    for (ci, c) in manifest.cases.iter().enumerate() {
-        let runs: Vec<(&str, &Table)> = c
-            .figure_methods
-            .iter()
-            .filter_map(|id| {
-                jobs.iter()
-                    .zip(&results)
-                    .find(|(j, _)| j.case == ci && j.seed.is_none() && &j.method == id)
-                    .and_then(|(_, d)| d.table.as_ref())
-                    .map(|t| (manifest.methods[id].label.as_str(), t))
-            })
-            .collect();
-        for f in &c.figures {
-            let fig = match f.kind {
-                FigureKind::Velocity => figures::velocity_tracking(&runs)?,
-                FigureKind::Altitude => figures::altitude_tracking(&runs)?,
-                FigureKind::Surfaces => figures::sliding_surfaces(&runs)?,
-                FigureKind::Inputs => figures::inputs(&runs)?,
-                FigureKind::Estimates => figures::disturbance_estimates(&runs)?,
-            };
-            let stem = a
-                .out
-                .join("figures")
-                .join(format!("fig{:02}-{}-{}", f.number, c.id, f.kind));
-            let fig = titled(fig, f.number, &c.title);
-            figure_files.extend(render(&fig, &stem)?);
-        }
-    }
+    let figure_files = write_figures(&a.out, &manifest, &jobs, &results)?;
     let md = markdown(
         &manifest,
         &a.manifest.display().to_string(),
@@ -639,6 +655,126 @@ fn ended(d: &Done) -> String {
     }
 }
 
+/// The rows of a case's table: one per method's run on case `ci` (not the seed study's).
+fn case_rows(m: &Manifest, ci: usize, jobs: &[Job], results: &[Done]) -> Vec<Vec<String>> {
+    let mut rows = Vec::new();
+    for (j, d) in jobs.iter().zip(results) {
+        if j.case != ci || j.seed.is_some() {
+            continue;
+        }
+        let e = &d.metrics.estimation;
+        let est = |i: usize| {
+            if e[i].rmse_window.is_some() {
+                format!("{} / {}", sci(e[i].rmse), sci(e[i].rmse_window))
+            } else {
+                sci(e[i].rmse)
+            }
+        };
+        rows.push(vec![
+            m.methods[&j.method].label.clone(),
+            sci(d.metrics.rmse_e_v_ft_s),
+            sci(d.metrics.rmse_e_h_ft),
+            sci(d.metrics.rms_s_h_ft),
+            sci(d.metrics.max_abs_e_h_ft),
+            pct(d.metrics.phi.saturated_fraction),
+            pct(d.metrics.delta_e_deg.saturated_fraction),
+            sci(d.metrics.phi.rms_rate),
+            sci(d.metrics.delta_e_deg.rms_rate),
+            ended(d),
+            est(0),
+            est(1),
+            est(2),
+            est(3),
+        ]);
+    }
+    rows
+}
+
+/// The paper's values of a case as a table (nothing when the case has none).
+fn push_paper_values(s: &mut String, c: &CaseFile) {
+    if !c.paper.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nThe paper's values (its vehicle data differ from ours):\n"
+        );
+        let opt = |v: Option<f64>| v.map_or("–".to_string(), sci);
+        let rows: Vec<Vec<String>> = c
+            .paper
+            .iter()
+            .map(|p| {
+                vec![
+                    p.method.clone(),
+                    opt(p.rmse_e_v_ft_s),
+                    opt(p.rmse_e_h_ft),
+                    opt(p.rms_s_h),
+                ]
+            })
+            .collect();
+        s.push_str(&markdown_table(
+            &["method (paper)", "RMSE e_V", "RMSE e_h", "RMS s_h"],
+            &rows,
+        ));
+    }
+}
+
+/// The seed study's section: mean, spread and range of its metrics over the seeds.
+fn push_seed_spread(s: &mut String, m: &Manifest, sp: &SeedSpread, jobs: &[Job], results: &[Done]) {
+    let vals: Vec<&Done> = jobs
+        .iter()
+        .zip(results)
+        .filter(|(j, _)| j.seed.is_some())
+        .map(|(_, d)| d)
+        .collect();
+    let seeds: Vec<String> = jobs
+        .iter()
+        .filter_map(|j| j.seed.map(|x| x.to_string()))
+        .collect();
+    let stat = |f: &dyn Fn(&Done) -> Option<f64>| {
+        let x: Vec<f64> = vals.iter().map(|d| f(d).unwrap_or(f64::NAN)).collect();
+        let n = x.len() as f64;
+        let mean = x.iter().sum::<f64>() / n;
+        let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+        let (lo, hi) = x
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
+            });
+        vec![sci(mean), sci(var.sqrt()), sci(lo), sci(hi)]
+    };
+    let _ = writeln!(
+        s,
+        "## Seed spread: {} on {}, seeds {}\n\nThe seed draws the ELM's input weights and biases \
+         (one ChaCha8 stream, channel order V, γ, α, q); everything else is fixed.\n",
+        m.methods[&sp.method].label,
+        sp.case,
+        seeds.join(", ")
+    );
+    let mut rows = Vec::new();
+    for (name, f) in [
+        (
+            "RMSE e_V [ft/s]",
+            &(|d: &Done| Some(d.metrics.rmse_e_v_ft_s)) as &dyn Fn(&Done) -> Option<f64>,
+        ),
+        ("RMSE e_h [ft]", &|d: &Done| Some(d.metrics.rmse_e_h_ft)),
+        ("RMS s_h", &|d: &Done| d.metrics.rms_s_h_ft),
+        ("est. RMSE D_V [ft/s²]", &|d: &Done| {
+            d.metrics.estimation[0].rmse
+        }),
+        ("est. RMSE D_γ [rad/s]", &|d: &Done| {
+            d.metrics.estimation[1].rmse
+        }),
+    ] {
+        let mut r = vec![name.to_string()];
+        r.extend(stat(f));
+        rows.push(r);
+    }
+    s.push_str(&markdown_table(
+        &["metric", "mean", "std", "min", "max"],
+        &rows,
+    ));
+    s.push('\n');
+}
+
 fn markdown(m: &Manifest, manifest: &str, jobs: &[Job], results: &[Done], quick: bool) -> String {
     let mut s = String::new();
     let _ = writeln!(
@@ -665,36 +801,7 @@ fn markdown(m: &Manifest, manifest: &str, jobs: &[Job], results: &[Done], quick:
         if let Some(t) = c.paper_table {
             let _ = writeln!(s, "Paper Table {t} analogue.\n");
         }
-        let mut rows = Vec::new();
-        for (j, d) in jobs.iter().zip(results) {
-            if j.case != ci || j.seed.is_some() {
-                continue;
-            }
-            let e = &d.metrics.estimation;
-            let est = |i: usize| {
-                if e[i].rmse_window.is_some() {
-                    format!("{} / {}", sci(e[i].rmse), sci(e[i].rmse_window))
-                } else {
-                    sci(e[i].rmse)
-                }
-            };
-            rows.push(vec![
-                m.methods[&j.method].label.clone(),
-                sci(d.metrics.rmse_e_v_ft_s),
-                sci(d.metrics.rmse_e_h_ft),
-                sci(d.metrics.rms_s_h_ft),
-                sci(d.metrics.max_abs_e_h_ft),
-                pct(d.metrics.phi.saturated_fraction),
-                pct(d.metrics.delta_e_deg.saturated_fraction),
-                sci(d.metrics.phi.rms_rate),
-                sci(d.metrics.delta_e_deg.rms_rate),
-                ended(d),
-                est(0),
-                est(1),
-                est(2),
-                est(3),
-            ]);
-        }
+        let rows = case_rows(m, ci, jobs, results);
         s.push_str(&markdown_table(
             &[
                 "method",
@@ -714,29 +821,7 @@ fn markdown(m: &Manifest, manifest: &str, jobs: &[Job], results: &[Done], quick:
             ],
             &rows,
         ));
-        if !c.paper.is_empty() {
-            let _ = writeln!(
-                s,
-                "\nThe paper's values (its vehicle data differ from ours):\n"
-            );
-            let opt = |v: Option<f64>| v.map_or("–".to_string(), sci);
-            let rows: Vec<Vec<String>> = c
-                .paper
-                .iter()
-                .map(|p| {
-                    vec![
-                        p.method.clone(),
-                        opt(p.rmse_e_v_ft_s),
-                        opt(p.rmse_e_h_ft),
-                        opt(p.rms_s_h),
-                    ]
-                })
-                .collect();
-            s.push_str(&markdown_table(
-                &["method (paper)", "RMSE e_V", "RMSE e_h", "RMS s_h"],
-                &rows,
-            ));
-        }
+        push_paper_values(&mut s, c);
         if !c.notes.trim().is_empty() {
             let _ = writeln!(s, "\n{}", c.notes.trim());
         }
@@ -751,60 +836,7 @@ fn markdown(m: &Manifest, manifest: &str, jobs: &[Job], results: &[Done], quick:
         s.push('\n');
     }
     if let Some(sp) = &m.seed_spread {
-        let vals: Vec<&Done> = jobs
-            .iter()
-            .zip(results)
-            .filter(|(j, _)| j.seed.is_some())
-            .map(|(_, d)| d)
-            .collect();
-        let seeds: Vec<String> = jobs
-            .iter()
-            .filter_map(|j| j.seed.map(|x| x.to_string()))
-            .collect();
-        let stat = |f: &dyn Fn(&Done) -> Option<f64>| {
-            let x: Vec<f64> = vals.iter().map(|d| f(d).unwrap_or(f64::NAN)).collect();
-            let n = x.len() as f64;
-            let mean = x.iter().sum::<f64>() / n;
-            let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-            let (lo, hi) = x
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                    (a.min(*v), b.max(*v))
-                });
-            vec![sci(mean), sci(var.sqrt()), sci(lo), sci(hi)]
-        };
-        let _ = writeln!(
-            s,
-            "## Seed spread: {} on {}, seeds {}\n\nThe seed draws the ELM's input weights and biases \
-             (one ChaCha8 stream, channel order V, γ, α, q); everything else is fixed.\n",
-            m.methods[&sp.method].label,
-            sp.case,
-            seeds.join(", ")
-        );
-        let mut rows = Vec::new();
-        for (name, f) in [
-            (
-                "RMSE e_V [ft/s]",
-                &(|d: &Done| Some(d.metrics.rmse_e_v_ft_s)) as &dyn Fn(&Done) -> Option<f64>,
-            ),
-            ("RMSE e_h [ft]", &|d: &Done| Some(d.metrics.rmse_e_h_ft)),
-            ("RMS s_h", &|d: &Done| d.metrics.rms_s_h_ft),
-            ("est. RMSE D_V [ft/s²]", &|d: &Done| {
-                d.metrics.estimation[0].rmse
-            }),
-            ("est. RMSE D_γ [rad/s]", &|d: &Done| {
-                d.metrics.estimation[1].rmse
-            }),
-        ] {
-            let mut r = vec![name.to_string()];
-            r.extend(stat(f));
-            rows.push(r);
-        }
-        s.push_str(&markdown_table(
-            &["metric", "mean", "std", "min", "max"],
-            &rows,
-        ));
-        s.push('\n');
+        push_seed_spread(&mut s, m, sp, jobs, results);
     }
     s
 }

@@ -255,11 +255,8 @@ fn summary_lines(r: &StudyRecord) -> String {
     s
 }
 
-/// The results section: per case the spread table and the verdict, the boxes and edges, the figures.
-fn section(r: &StudyRecord, figs: &[String], fig_dir: &Path, command: &str) -> String {
-    let mut s = String::new();
-    let marks = Section::tuning(r.variant.as_deref());
-    let _ = writeln!(s, "{}", marks.begin);
+/// The opening of the section: its title and how the study was run and is read.
+fn push_intro(s: &mut String, r: &StudyRecord, command: &str) {
     let _ = writeln!(
         s,
         "## The method comparison{}: tuning spread, ranking and Pareto fronts (beyond the paper)\n",
@@ -294,91 +291,86 @@ median J; anything else reads \"not resolved\" with the seed counts. {sits}{warn
         sits = sits_on(r),
         warn = warning(r).map_or_else(String::new, |w| format!(" **Warning:** {w}.")),
     );
-    if r.floors.is_some() {
-        let none: Vec<&str> = r
-            .methods
-            .iter()
-            .filter(|m| feasibility_of(m).0 == 0)
-            .map(|m| m.label.as_str())
-            .collect();
-        let _ = writeln!(
-            s,
-            "**Feasibility first.** The cells below are the runs' J, whether or not a configuration \
-meets the floors of docs/tuning.md §12; \"bests feasible\" in the last table counts the seeds whose \
-best does. {}\n",
-            if none.len() == r.methods.len() {
-                format!(
-                    "**No method has a feasible configuration on any seed** ({} methods × {} seeds): \
-the rankings below order configurations that all miss a floor, and none of them is a controller \
-to fly.",
-                    r.methods.len(),
-                    r.seeds.len()
-                )
-            } else if none.is_empty() {
-                "Every method has at least one feasible seed.".to_string()
-            } else {
-                format!("No feasible seed: {}.", none.join(", "))
-            }
-        );
-    }
-    for (ci, c) in r.cases.iter().enumerate() {
-        let _ = writeln!(s, "### {}\n", c.title);
-        let mut order: Vec<&MethodResult> = r.methods.iter().collect();
-        order.sort_by(|a, b| {
-            quantile(&costs(a, ci), 0.5)
-                .total_cmp(&quantile(&costs(b, ci), 0.5))
-                .then(a.id.cmp(&b.id))
-        });
-        let cmp = table_comparisons(&order, ci);
-        let _ = writeln!(
-            s,
-            "| rank | method | tuned on | completed | J median | J min – max | RMSE e_V [ft/s] | RMSE e_h [ft] | RMS δė [°/s] | RMS φ̇ [1/s] | ΔJ vs first [95 % CI] | p | p (Holm) | verdict vs first |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-        );
-        for (k, m) in order.iter().enumerate() {
-            let j = costs(m, ci);
-            let done = m
-                .seeds
-                .iter()
-                .filter(|x| x.flights[ci].termination == "completed")
-                .count();
-            let test = if k == 0 {
-                "– | – | – | –".to_string()
-            } else {
-                test_cells(&cmp[k - 1])
-            };
-            let _ = writeln!(
-                s,
-                "| {} | {} | {} | {}/{} | {} | {} – {} | {} | {} | {} | {} | {} |",
-                k + 1,
-                m.label,
-                m.tuned_on,
-                done,
-                m.seeds.len(),
-                fmt_cost(quantile(&j, 0.5)),
-                fmt_cost(quantile(&j, 0.0)),
-                fmt_cost(quantile(&j, 1.0)),
-                fmt_g(median_of(m, ci, |x| x.rmse_e_v_ft_s)),
-                fmt_g(median_of(m, ci, |x| x.rmse_e_h_ft)),
-                fmt_g(median_of(m, ci, |x| x.rms_delta_e_rate_deg_s)),
-                fmt_g(median_of(m, ci, |x| x.rms_phi_rate_per_s)),
-                test
-            );
-        }
-        let _ = writeln!(s, "\n{}\n", verdict(&order, &cmp, ci));
-    }
-    let _ = writeln!(s, "### Pareto fronts: tracking against input rate\n");
+}
+
+/// The feasibility note (with floors): which methods have no feasible seed.
+fn push_feasibility(s: &mut String, r: &StudyRecord) {
+    let none: Vec<&str> = r
+        .methods
+        .iter()
+        .filter(|m| feasibility_of(m).0 == 0)
+        .map(|m| m.label.as_str())
+        .collect();
     let _ = writeln!(
         s,
-        "Per case, the kept candidates of every seed's search: the lowest-J completed ones of each seed \
-on the case a method was tuned on (`pareto-per-seed` of them, or all with 0: the set exact pruning \
-keeps exact), and on the other cases, with the manifest's `pareto`, the same candidates flown \
-there. RMSE e_h against RMS δe rate, both on log scales; each \
-method's non-dominated candidates are joined (its front). A front further down and left buys the \
-same altitude accuracy with a smoother elevator.\n"
+        "**Feasibility first.** The cells below are the runs' J, whether or not a configuration \
+meets the floors of docs/tuning.md §12; \"bests feasible\" in the last table counts the seeds whose \
+best does. {}\n",
+        if none.len() == r.methods.len() {
+            format!(
+                "**No method has a feasible configuration on any seed** ({} methods × {} seeds): \
+the rankings below order configurations that all miss a floor, and none of them is a controller \
+to fly.",
+                r.methods.len(),
+                r.seeds.len()
+            )
+        } else if none.is_empty() {
+            "Every method has at least one feasible seed.".to_string()
+        } else {
+            format!("No feasible seed: {}.", none.join(", "))
+        }
     );
-    for f in figs {
-        let _ = writeln!(s, "![{f}]({}/{f}.png)\n", fig_dir.display());
+}
+
+/// The table of case `ci`: the methods ranked by median J, each tested against the first, and the
+/// verdict.
+fn push_case_table(s: &mut String, r: &StudyRecord, ci: usize) {
+    let mut order: Vec<&MethodResult> = r.methods.iter().collect();
+    order.sort_by(|a, b| {
+        quantile(&costs(a, ci), 0.5)
+            .total_cmp(&quantile(&costs(b, ci), 0.5))
+            .then(a.id.cmp(&b.id))
+    });
+    let cmp = table_comparisons(&order, ci);
+    let _ = writeln!(
+        s,
+        "| rank | method | tuned on | completed | J median | J min – max | RMSE e_V [ft/s] | RMSE e_h [ft] | RMS δė [°/s] | RMS φ̇ [1/s] | ΔJ vs first [95 % CI] | p | p (Holm) | verdict vs first |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for (k, m) in order.iter().enumerate() {
+        let j = costs(m, ci);
+        let done = m
+            .seeds
+            .iter()
+            .filter(|x| x.flights[ci].termination == "completed")
+            .count();
+        let test = if k == 0 {
+            "– | – | – | –".to_string()
+        } else {
+            test_cells(&cmp[k - 1])
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {}/{} | {} | {} – {} | {} | {} | {} | {} | {} |",
+            k + 1,
+            m.label,
+            m.tuned_on,
+            done,
+            m.seeds.len(),
+            fmt_cost(quantile(&j, 0.5)),
+            fmt_cost(quantile(&j, 0.0)),
+            fmt_cost(quantile(&j, 1.0)),
+            fmt_g(median_of(m, ci, |x| x.rmse_e_v_ft_s)),
+            fmt_g(median_of(m, ci, |x| x.rmse_e_h_ft)),
+            fmt_g(median_of(m, ci, |x| x.rms_delta_e_rate_deg_s)),
+            fmt_g(median_of(m, ci, |x| x.rms_phi_rate_per_s)),
+            test
+        );
     }
+    let _ = writeln!(s, "\n{}\n", verdict(&order, &cmp, ci));
+}
+
+/// The boxes and edges: per method its search box, its widening and the seeds on an edge.
+fn push_boxes(s: &mut String, r: &StudyRecord) {
     let _ = writeln!(s, "### Boxes and edges\n");
     if let Some(f) = &r.floors {
         let _ = writeln!(
@@ -450,6 +442,35 @@ not.\n",
             }
         );
     }
+}
+
+/// The results section: per case the spread table and the verdict, the boxes and edges, the figures.
+fn section(r: &StudyRecord, figs: &[String], fig_dir: &Path, command: &str) -> String {
+    let mut s = String::new();
+    let marks = Section::tuning(r.variant.as_deref());
+    let _ = writeln!(s, "{}", marks.begin);
+    push_intro(&mut s, r, command);
+    if r.floors.is_some() {
+        push_feasibility(&mut s, r);
+    }
+    for (ci, c) in r.cases.iter().enumerate() {
+        let _ = writeln!(s, "### {}\n", c.title);
+        push_case_table(&mut s, r, ci);
+    }
+    let _ = writeln!(s, "### Pareto fronts: tracking against input rate\n");
+    let _ = writeln!(
+        s,
+        "Per case, the kept candidates of every seed's search: the lowest-J completed ones of each seed \
+on the case a method was tuned on (`pareto-per-seed` of them, or all with 0: the set exact pruning \
+keeps exact), and on the other cases, with the manifest's `pareto`, the same candidates flown \
+there. RMSE e_h against RMS δe rate, both on log scales; each \
+method's non-dominated candidates are joined (its front). A front further down and left buys the \
+same altitude accuracy with a smoother elevator.\n"
+    );
+    for f in figs {
+        let _ = writeln!(s, "![{f}]({}/{f}.png)\n", fig_dir.display());
+    }
+    push_boxes(&mut s, r);
     let _ = writeln!(s, "\n{}", marks.end);
     s
 }

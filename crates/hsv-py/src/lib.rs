@@ -666,6 +666,60 @@ fn trace_dict<'py>(py: Python<'py>, out: &RunOutput) -> PyResult<Bound<'py, PyDi
     Ok(d)
 }
 
+/// The Python observers of `hsv.run`, checked: (channel index, observer) in the dict's order.
+fn python_observer_list(
+    observers: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Vec<(usize, Py<PyAny>)>> {
+    let mut python_observers: Vec<(usize, Py<PyAny>)> = Vec::new();
+    if let Some(d) = observers {
+        for (k, v) in d.iter() {
+            let name: String = k.extract().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "observers: keys must be channel names (str), found {} {}",
+                    type_name(&k),
+                    repr(&k)
+                ))
+            })?;
+            let Some(i) = CHANNELS.iter().position(|c| *c == name) else {
+                return Err(PyValueError::new_err(format!(
+                    "observers[{name:?}]: {}",
+                    hsv_scenario::parse::one_of_message(&name, &CHANNELS)
+                )));
+            };
+            if !v.hasattr("update")? {
+                return Err(PyTypeError::new_err(format!(
+                    "observers[{name:?}]: expected an object with update(self, dt, signals) -> float, found {}",
+                    type_name(&v)
+                )));
+            }
+            python_observers.push((i, v.unbind()));
+        }
+    }
+    Ok(python_observers)
+}
+
+/// Checks the Python controller of `hsv.run`: it has `control`, and comes without Python observers.
+fn check_controller(
+    py: Python<'_>,
+    controller: Option<&Py<PyAny>>,
+    python_observers: &[(usize, Py<PyAny>)],
+) -> PyResult<()> {
+    if let Some(c) = controller {
+        if !c.bind(py).hasattr("control")? {
+            return Err(PyTypeError::new_err(format!(
+                "controller: expected an object with control(self, dt, reference, measurement) -> (phi, delta_e), found {}",
+                type_name(c.bind(py))
+            )));
+        }
+        if !python_observers.is_empty() {
+            return Err(PyValueError::new_err(
+                "observers, controller: give one or the other, not both (a Python controller has its own estimates)",
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Runs a scenario file and returns its summary, trace and termination.
 ///
 /// `overrides` maps the keys of `--set` to values (a `str` is the text after `=`); `seed`
@@ -695,44 +749,8 @@ fn run(
         }
     }
     let sets = override_list(overrides, seed)?;
-    let mut python_observers: Vec<(usize, Py<PyAny>)> = Vec::new();
-    if let Some(d) = observers {
-        for (k, v) in d.iter() {
-            let name: String = k.extract().map_err(|_| {
-                PyTypeError::new_err(format!(
-                    "observers: keys must be channel names (str), found {} {}",
-                    type_name(&k),
-                    repr(&k)
-                ))
-            })?;
-            let Some(i) = CHANNELS.iter().position(|c| *c == name) else {
-                return Err(PyValueError::new_err(format!(
-                    "observers[{name:?}]: {}",
-                    hsv_scenario::parse::one_of_message(&name, &CHANNELS)
-                )));
-            };
-            if !v.hasattr("update")? {
-                return Err(PyTypeError::new_err(format!(
-                    "observers[{name:?}]: expected an object with update(self, dt, signals) -> float, found {}",
-                    type_name(&v)
-                )));
-            }
-            python_observers.push((i, v.unbind()));
-        }
-    }
-    if let Some(c) = &controller {
-        if !c.bind(py).hasattr("control")? {
-            return Err(PyTypeError::new_err(format!(
-                "controller: expected an object with control(self, dt, reference, measurement) -> (phi, delta_e), found {}",
-                type_name(c.bind(py))
-            )));
-        }
-        if !python_observers.is_empty() {
-            return Err(PyValueError::new_err(
-                "observers, controller: give one or the other, not both (a Python controller has its own estimates)",
-            ));
-        }
-    }
+    let python_observers = python_observer_list(observers)?;
+    check_controller(py, controller.as_ref(), &python_observers)?;
     let s = load(py, &scenario, &sets)?;
     let err = ErrorSlot::default();
     let build_error = |e: hsv_scenario::BuildError| {

@@ -482,19 +482,20 @@ impl Ranged for XAxis {
 const X_TICKS: usize = 8;
 const Y_TICKS: usize = 8;
 
-fn draw_panel<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    area: &DrawingArea<DB, Shift>,
+/// The chart a panel is drawn on: the x axis of [`XAxis`], a numeric y axis.
+type PanelChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<XAxis, RangedCoordf64>>;
+
+/// The chart of a panel, with its axes: margins, label areas, the caption and the x ticks (their
+/// number returned beside the chart).
+fn build_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
     panel: &Panel,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
     y_area: u32,
     st: &Style,
-) -> Result<(), String> {
+) -> Result<(PanelChart<'a, DB>, usize), String> {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    let ((x0, x1), (y0, y1)) = panel_ranges(panel);
-    let xf = TickFormat::for_range(x0, x1, X_TICKS);
-    let yf = TickFormat::for_range(y0, y1, Y_TICKS);
-    let x_span = (x1 - x0).abs();
-    let y_span = (y1 - y0).abs();
     let x_area = st.px(TICK_SIZE * 1.4 + AXIS_DESC_SIZE * 1.8);
 
     let mut builder = ChartBuilder::on(area);
@@ -516,7 +517,7 @@ fn draw_panel<DB: DrawingBackend>(
         (1..=categories.len()).map(|i| i as f64).collect()
     };
     let n_x_ticks = x_ticks.len();
-    let mut chart = builder
+    let chart = builder
         .build_cartesian_2d(
             XAxis {
                 range: RangedCoordf64::from(x0..x1),
@@ -525,6 +526,106 @@ fn draw_panel<DB: DrawingBackend>(
             y0..y1,
         )
         .map_err(e)?;
+    Ok((chart, n_x_ticks))
+}
+
+/// Draws the series' data, in legend order with the series marked `on_top` last: markers as dots,
+/// lines from their decimated segments.
+fn draw_data<'a, DB: DrawingBackend + 'a>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &mut PanelChart<'a, DB>,
+    panel: &Panel,
+    decimated: &[Vec<Vec<(f64, f64)>>],
+    st: &Style,
+) -> Result<(), String> {
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let order = (0..panel.series.len())
+        .filter(|&i| !panel.series[i].on_top)
+        .chain((0..panel.series.len()).filter(|&i| panel.series[i].on_top));
+    for i in order {
+        let (color, segments) = (
+            palette(panel.series[i].color_of.unwrap_or(i)),
+            &decimated[i],
+        );
+        if panel.series[i].markers {
+            let s = &panel.series[i];
+            let r = st.px(2.5);
+            let dots =
+                s.x.iter()
+                    .zip(&s.y)
+                    .filter(|(x, y)| plottable(**x) && plottable(**y))
+                    .map(|(&x, &y)| Circle::new((x, y), r, color.filled()));
+            chart.draw_series(dots).map_err(e)?;
+            continue;
+        }
+        if st.raster {
+            draw_raster_segments(root, chart.plotting_area(), segments, color, st)?;
+        } else {
+            for seg in segments {
+                chart
+                    .draw_series(LineSeries::new(seg.iter().copied(), color.stroke_width(1)))
+                    .map_err(e)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Draws the legend of the labelled series, in the corner of the plot with the least data.
+fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut PanelChart<'a, DB>,
+    panel: &Panel,
+    decimated: &[Vec<Vec<(f64, f64)>>],
+    ((x0, x1), (y0, y1)): ((f64, f64), (f64, f64)),
+    st: &Style,
+) -> Result<(), String> {
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let font = st.font_color(LEGEND_SIZE, &TEXT_COLOR);
+    let mut text = MultiLineText::<(i32, i32), &str>::new((0, 0), font.clone());
+    for s in panel.series.iter().filter(|s| !s.label.is_empty()) {
+        text.push_line(s.label.as_str());
+    }
+    let (tw, th) = text.estimate_dimension().map_err(|e| e.to_string())?;
+    let margin = st.px(7.0);
+    let sample = st.px(LEGEND_SAMPLE + 8.0);
+    let size = (tw + (sample + 2 * margin) as i32, th + (2 * margin) as i32);
+    let position = legend_position(
+        decimated,
+        ((x0, x1), (y0, y1)),
+        chart.plotting_area().dim_in_pixel(),
+        size,
+        st.px(10.0) as i32,
+    );
+    chart
+        .configure_series_labels()
+        .position(position)
+        .margin(margin)
+        .legend_area_size(sample)
+        .label_font(font)
+        .background_style(WHITE.mix(0.9))
+        .border_style(LEGEND_BORDER.stroke_width(st.px(1.0)))
+        .draw()
+        .map_err(e)?;
+    Ok(())
+}
+
+/// Draws a panel into `area` of `root`: axes and grid, the legend entries, the data, the frame and the
+/// legend.
+fn draw_panel<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    y_area: u32,
+    st: &Style,
+) -> Result<(), String> {
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let ((x0, x1), (y0, y1)) = panel_ranges(panel);
+    let xf = TickFormat::for_range(x0, x1, X_TICKS);
+    let yf = TickFormat::for_range(y0, y1, Y_TICKS);
+    let x_span = (x1 - x0).abs();
+    let y_span = (y1 - y0).abs();
+    let (mut chart, n_x_ticks) = build_chart(area, panel, (x0, x1), (y0, y1), y_area, st)?;
+    let categories = &panel.x_categories;
 
     let x_fmt = |v: &f64| {
         if categories.is_empty() {
@@ -578,35 +679,7 @@ fn draw_panel<DB: DrawingBackend>(
         }
     }
     // data: in legend order, the series marked on_top last
-    let order = (0..panel.series.len())
-        .filter(|&i| !panel.series[i].on_top)
-        .chain((0..panel.series.len()).filter(|&i| panel.series[i].on_top));
-    for i in order {
-        let (color, segments) = (
-            palette(panel.series[i].color_of.unwrap_or(i)),
-            &decimated[i],
-        );
-        if panel.series[i].markers {
-            let s = &panel.series[i];
-            let r = st.px(2.5);
-            let dots =
-                s.x.iter()
-                    .zip(&s.y)
-                    .filter(|(x, y)| plottable(**x) && plottable(**y))
-                    .map(|(&x, &y)| Circle::new((x, y), r, color.filled()));
-            chart.draw_series(dots).map_err(e)?;
-            continue;
-        }
-        if st.raster {
-            draw_raster_segments(root, chart.plotting_area(), segments, color, st)?;
-        } else {
-            for seg in segments {
-                chart
-                    .draw_series(LineSeries::new(seg.iter().copied(), color.stroke_width(1)))
-                    .map_err(e)?;
-            }
-        }
-    }
+    draw_data(root, &mut chart, panel, &decimated, st)?;
     // close the frame (top and right edges)
     chart
         .plotting_area()
@@ -616,32 +689,7 @@ fn draw_panel<DB: DrawingBackend>(
         ))
         .map_err(e)?;
     if labelled > 1 {
-        let font = st.font_color(LEGEND_SIZE, &TEXT_COLOR);
-        let mut text = MultiLineText::<(i32, i32), &str>::new((0, 0), font.clone());
-        for s in panel.series.iter().filter(|s| !s.label.is_empty()) {
-            text.push_line(s.label.as_str());
-        }
-        let (tw, th) = text.estimate_dimension().map_err(|e| e.to_string())?;
-        let margin = st.px(7.0);
-        let sample = st.px(LEGEND_SAMPLE + 8.0);
-        let size = (tw + (sample + 2 * margin) as i32, th + (2 * margin) as i32);
-        let position = legend_position(
-            &decimated,
-            ((x0, x1), (y0, y1)),
-            chart.plotting_area().dim_in_pixel(),
-            size,
-            st.px(10.0) as i32,
-        );
-        chart
-            .configure_series_labels()
-            .position(position)
-            .margin(margin)
-            .legend_area_size(sample)
-            .label_font(font)
-            .background_style(WHITE.mix(0.9))
-            .border_style(LEGEND_BORDER.stroke_width(st.px(1.0)))
-            .draw()
-            .map_err(e)?;
+        draw_legend(&mut chart, panel, &decimated, ((x0, x1), (y0, y1)), st)?;
     }
     Ok(())
 }

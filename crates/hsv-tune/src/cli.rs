@@ -16,8 +16,8 @@ use crate::space::{GridSpec, ParamSpec};
 use crate::study::{Evaluation, stderr_is_terminal};
 use crate::sweep::{SweepOptions, SweepRecord, sweep_with};
 use crate::tune::{
-    Control, MAX_WIDENINGS, TuneOptions, edge_report, tune_controlled, tune_widening_controlled,
-    write_round_records, write_tuned_scenario,
+    Control, MAX_WIDENINGS, TuneOptions, TuneRecord, edge_report, tune_controlled,
+    tune_widening_controlled, write_round_records, write_tuned_scenario,
 };
 
 /// Arguments of `hsv tune`.
@@ -287,6 +287,75 @@ enum Ending {
     Tuned(crate::tune::TunedFiles),
 }
 
+/// Writes the files of a finished search: the search record when it was interrupted or nothing
+/// completed, else the tuned scenario with its records.
+fn write_ending(args: &TuneArgs, out: &Path, record: &TuneRecord) -> Result<Ending> {
+    let ending = if record.termination == Termination::Interrupted {
+        let csv = crate::tune::search_csv_path(out);
+        record.to_csv(&csv)?;
+        write_round_records(out, record)?;
+        Ending::Interrupted(csv)
+    } else if !record.best().outcome.completed() {
+        let csv = crate::tune::search_csv_path(out);
+        record.to_csv(&csv)?;
+        write_round_records(out, record)?;
+        Ending::NoneCompleted(csv)
+    } else {
+        Ending::Tuned(
+            write_tuned_scenario(&args.scenario, out, &record.best_values(), record)
+                .with_context(|| format!("writing {}", out.display()))?,
+        )
+    };
+    Ok(ending)
+}
+
+/// Prints how the search ended (the files written, the best values, the edges): the exit code.
+fn print_ending(stdout: &mut Stdout, ending: Ending, record: &TuneRecord) -> Result<ExitCode> {
+    let best = record.best();
+    match ending {
+        Ending::Interrupted(csv) => {
+            stdout.line(&format!(
+                "interrupted: {} of {} candidates evaluated, kept in the search record {}; no tuned scenario written",
+                record.candidates.len(),
+                record.budget,
+                csv.display()
+            ))?;
+            Ok(ExitCode::from(EXIT_INTERRUPTED))
+        }
+        Ending::NoneCompleted(csv) => {
+            for l in edge_report(record) {
+                stdout.line(&l)?;
+            }
+            stdout.line(&format!(
+                "no candidate completed the run (best: {}); search record: {}",
+                best.outcome.reason,
+                csv.display()
+            ))?;
+            stdout.line("no tuned scenario written")?;
+            Ok(ExitCode::from(1))
+        }
+        Ending::Tuned(files) => {
+            stdout.line("best values:")?;
+            for (k, x) in record.best_values() {
+                stdout.line(&format!("  {k} = {x}"))?;
+            }
+            for l in edge_report(record) {
+                stdout.line(&l)?;
+            }
+            stdout.line(&format!("tuned scenario  {}", files.scenario.display()))?;
+            stdout.line(&format!("search record   {}", files.search_csv.display()))?;
+            for w in &record.widenings {
+                stdout.line(&format!(
+                    "round {} record  {}",
+                    w.round,
+                    crate::tune::round_csv_path(&files.scenario, w.round).display()
+                ))?;
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
 /// [`tune_cmd`] with a stop flag (raised by a signal handler, say): once it is raised the flights
 /// in progress stop, the candidates that finished before are written to the search record (every
 /// one of them, pruned ones with their bound), no tuned scenario is written, the output's first
@@ -348,22 +417,7 @@ pub fn tune_cmd_with(args: TuneArgs, stop: Arc<AtomicBool>) -> Result<ExitCode> 
     };
     let wall = started.elapsed().as_secs_f64();
     // the files first: a reader that goes away early loses only text
-    let ending = if record.termination == Termination::Interrupted {
-        let csv = crate::tune::search_csv_path(&out);
-        record.to_csv(&csv)?;
-        write_round_records(&out, &record)?;
-        Ending::Interrupted(csv)
-    } else if !record.best().outcome.completed() {
-        let csv = crate::tune::search_csv_path(&out);
-        record.to_csv(&csv)?;
-        write_round_records(&out, &record)?;
-        Ending::NoneCompleted(csv)
-    } else {
-        Ending::Tuned(
-            write_tuned_scenario(&args.scenario, &out, &record.best_values(), &record)
-                .with_context(|| format!("writing {}", out.display()))?,
-        )
-    };
+    let ending = write_ending(&args, &out, &record)?;
     let keys: Vec<String> = args.params.iter().map(|p| p.key.clone()).collect();
     stdout.line(&format!(
         "{} {} with {} {} candidates (seed {}, {} threads) in {:.1} s: {} completed, {} pruned ({:.0} s of flight simulated)",
@@ -386,49 +440,7 @@ pub fn tune_cmd_with(args: TuneArgs, stop: Arc<AtomicBool>) -> Result<ExitCode> 
     let ranked = record.ranked();
     let shown: Vec<&Evaluation> = ranked.iter().take(args.show).copied().collect();
     stdout.print(&evaluation_table(&keys, &shown, true))?;
-    let best = record.best();
-    match ending {
-        Ending::Interrupted(csv) => {
-            stdout.line(&format!(
-                "interrupted: {} of {} candidates evaluated, kept in the search record {}; no tuned scenario written",
-                record.candidates.len(),
-                record.budget,
-                csv.display()
-            ))?;
-            Ok(ExitCode::from(EXIT_INTERRUPTED))
-        }
-        Ending::NoneCompleted(csv) => {
-            for l in edge_report(&record) {
-                stdout.line(&l)?;
-            }
-            stdout.line(&format!(
-                "no candidate completed the run (best: {}); search record: {}",
-                best.outcome.reason,
-                csv.display()
-            ))?;
-            stdout.line("no tuned scenario written")?;
-            Ok(ExitCode::from(1))
-        }
-        Ending::Tuned(files) => {
-            stdout.line("best values:")?;
-            for (k, x) in record.best_values() {
-                stdout.line(&format!("  {k} = {x}"))?;
-            }
-            for l in edge_report(&record) {
-                stdout.line(&l)?;
-            }
-            stdout.line(&format!("tuned scenario  {}", files.scenario.display()))?;
-            stdout.line(&format!("search record   {}", files.search_csv.display()))?;
-            for w in &record.widenings {
-                stdout.line(&format!(
-                    "round {} record  {}",
-                    w.round,
-                    crate::tune::round_csv_path(&files.scenario, w.round).display()
-                ))?;
-            }
-            Ok(ExitCode::SUCCESS)
-        }
-    }
+    print_ending(&mut stdout, ending, &record)
 }
 
 /// `hsv sweep`: evaluate a grid, print its metrics table, write a CSV. Exit code 0.

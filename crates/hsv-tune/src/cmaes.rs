@@ -179,6 +179,49 @@ struct Run {
     mu_th: Option<f64>,
 }
 
+impl Run {
+    /// Records a generation's lowest and μ-th lowest J, and says why the run ends after it (`None`:
+    /// it goes on).
+    fn termination(&mut self, fbest: f64, fmu: f64, n: usize, lambda: usize) -> Option<String> {
+        self.mu_th = Some(fmu);
+        if fbest < self.best {
+            self.best = fbest;
+            self.best_generation = self.generation;
+        }
+        let patience = 10 + (30.0 * n as f64 / lambda as f64).ceil() as usize;
+        if (fmu - fbest).abs() <= TOLFUN * (1.0 + fbest.abs()) {
+            self.flat += 1;
+        } else {
+            self.flat = 0;
+        }
+        let max_std = (0..n)
+            .map(|i| self.c[i][i].max(0.0).sqrt())
+            .fold(0.0, f64::max);
+        let (dmin, dmax) = self
+            .d
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &d| (a.min(d), b.max(d)));
+        if self.sigma * max_std < TOLX {
+            Some(format!("tolx: sigma * max std < {TOLX:e}"))
+        } else if self.flat >= patience {
+            Some(format!(
+                "tolfun: the mu best flat for {patience} generations"
+            ))
+        } else if (dmax / dmin).powi(2) > 1e14 {
+            Some("condition number of C > 1e14".to_string())
+        } else if self.generation - self.best_generation > 5 * patience {
+            Some(format!(
+                "stagnation: no better J for {} generations",
+                5 * patience
+            ))
+        } else if !self.sigma.is_finite() || self.d.iter().any(|d| !d.is_finite()) {
+            Some("numerical: sigma or C not finite".to_string())
+        } else {
+            None
+        }
+    }
+}
+
 /// CMA-ES with IPOP restarts over `n` unit coordinates (module docs), as a [`Search`] whose points
 /// are values of the box `to_values` maps unit points to.
 pub struct Cmaes {
@@ -350,42 +393,7 @@ impl Cmaes {
         // termination of the run
         let fbest = f[order[0]];
         let fmu = f[order[p.mu - 1]];
-        r.mu_th = Some(fmu);
-        if fbest < r.best {
-            r.best = fbest;
-            r.best_generation = r.generation;
-        }
-        let patience = 10 + (30.0 * n as f64 / lambda as f64).ceil() as usize;
-        if (fmu - fbest).abs() <= TOLFUN * (1.0 + fbest.abs()) {
-            r.flat += 1;
-        } else {
-            r.flat = 0;
-        }
-        let max_std = (0..n)
-            .map(|i| r.c[i][i].max(0.0).sqrt())
-            .fold(0.0, f64::max);
-        let (dmin, dmax) =
-            r.d.iter()
-                .fold((f64::INFINITY, 0.0f64), |(a, b), &d| (a.min(d), b.max(d)));
-        let why = if r.sigma * max_std < TOLX {
-            Some(format!("tolx: sigma * max std < {TOLX:e}"))
-        } else if r.flat >= patience {
-            Some(format!(
-                "tolfun: the mu best flat for {patience} generations"
-            ))
-        } else if (dmax / dmin).powi(2) > 1e14 {
-            Some("condition number of C > 1e14".to_string())
-        } else if r.generation - r.best_generation > 5 * patience {
-            Some(format!(
-                "stagnation: no better J for {} generations",
-                5 * patience
-            ))
-        } else if !r.sigma.is_finite() || r.d.iter().any(|d| !d.is_finite()) {
-            Some("numerical: sigma or C not finite".to_string())
-        } else {
-            None
-        };
-        if let Some(why) = why {
+        if let Some(why) = r.termination(fbest, fmu, n, lambda) {
             self.history.push((lambda, r.generation, why));
             self.restarts += 1;
             self.run = Self::start(n, 2 * lambda, &mut self.rng);

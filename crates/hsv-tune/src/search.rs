@@ -137,6 +137,57 @@ fn completed_costs<'a>(e: impl Iterator<Item = &'a Evaluation>) -> Vec<f64> {
         .collect()
 }
 
+/// The executor's own pool for `jobs` > 1 threads (`None`: one thread flies in the calling thread).
+fn thread_pool(jobs: usize) -> Result<Option<rayon::ThreadPool>> {
+    let pool = if jobs > 1 {
+        Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(jobs)
+                .build()
+                .map_err(|e| TuneError::ThreadPool {
+                    jobs,
+                    reason: e.to_string(),
+                })?,
+        )
+    } else {
+        None
+    };
+    Ok(pool)
+}
+
+/// The stop threshold of a batch, fixed before it starts (module docs; +∞ with `keep` = 0: no
+/// pruning).
+fn batch_threshold(all: &[Evaluation], search: &dyn Search, keep: usize, mu: usize) -> f64 {
+    if keep == 0 {
+        f64::INFINITY
+    } else {
+        let k = kth_lowest(completed_costs(all.iter()), keep);
+        if mu > 0 {
+            search.threshold_hint().map_or(f64::INFINITY, |h| h.max(k))
+        } else {
+            k
+        }
+    }
+}
+
+/// The bound up to which a pruned candidate of `batch` could still be selected: the larger of the
+/// k-th lowest completed J over every batch so far and, for a search that selects μ, the μ-th
+/// lowest exact J of the batch.
+fn selection_threshold(all: &[Evaluation], batch: &[Evaluation], keep: usize, mu: usize) -> f64 {
+    let k = kth_lowest(completed_costs(all.iter().chain(batch.iter())), keep);
+    let m = if mu > 0 {
+        let exact: Vec<f64> = batch
+            .iter()
+            .filter(|e| !e.pruned())
+            .map(|e| e.cost.total)
+            .collect();
+        kth_lowest(exact, mu)
+    } else {
+        f64::NEG_INFINITY
+    };
+    k.max(m)
+}
+
 /// Runs `search` on `problem` (module docs).
 pub fn execute(
     problem: &dyn Problem,
@@ -149,19 +200,7 @@ pub fn execute(
     }
     // one thread: the calling thread flies the batch itself (no pool of its own, so that searches
     // run side by side on an outer pool, as the study's seeds do, never nest one pool in another)
-    let pool = if options.jobs > 1 {
-        Some(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(options.jobs)
-                .build()
-                .map_err(|e| TuneError::ThreadPool {
-                    jobs: options.jobs,
-                    reason: e.to_string(),
-                })?,
-        )
-    } else {
-        None
-    };
+    let pool = thread_pool(options.jobs)?;
     let mut all: Vec<Evaluation> = Vec::new();
     let mut simulated_s = 0.0;
     let mut reflown = 0;
@@ -196,16 +235,7 @@ pub fn execute(
             .enumerate()
             .map(|(j, p)| (start + j, p))
             .collect();
-        let threshold = if options.keep == 0 {
-            f64::INFINITY
-        } else {
-            let k = kth_lowest(completed_costs(all.iter()), options.keep);
-            if mu > 0 {
-                search.threshold_hint().map_or(f64::INFINITY, |h| h.max(k))
-            } else {
-                k
-            }
-        };
+        let threshold = batch_threshold(&all, &*search, options.keep, mu);
         let flown = fly(&indexed, threshold);
         if flown.iter().any(Option::is_none) {
             // interrupted: keep what finished, in order
@@ -216,21 +246,7 @@ pub fn execute(
         simulated_s += batch.iter().map(|e| e.simulated_s).sum::<f64>();
         // fly again whole every pruned candidate that could still be selected
         loop {
-            let k = kth_lowest(
-                completed_costs(all.iter().chain(batch.iter())),
-                options.keep,
-            );
-            let m = if mu > 0 {
-                let exact: Vec<f64> = batch
-                    .iter()
-                    .filter(|e| !e.pruned())
-                    .map(|e| e.cost.total)
-                    .collect();
-                kth_lowest(exact, mu)
-            } else {
-                f64::NEG_INFINITY
-            };
-            let needed = k.max(m);
+            let needed = selection_threshold(&all, &batch, options.keep, mu);
             let again: Vec<(usize, Vec<f64>)> = batch
                 .iter()
                 .filter(|e| e.pruned() && e.cost.total <= needed)

@@ -233,6 +233,29 @@ impl Study {
         Ok(execute(self, &mut list, options, &mut bar)?.evaluations)
     }
 
+    /// The feasibility verdict of a run that ended by itself: judged against the floors when there
+    /// are floors and it completed, else unjudged.
+    fn verdict(
+        &self,
+        settings: &hsv_scenario::Settings,
+        termination: &str,
+        metrics: &hsv_scenario::Metrics,
+    ) -> Verdict {
+        match self.floors {
+            Some(floors) if termination == "completed" => {
+                let f = candidate_verdict(settings, termination, metrics, floors);
+                if f.feasible {
+                    Verdict::Feasible
+                } else {
+                    Verdict::Infeasible {
+                        violations: f.violations,
+                    }
+                }
+            }
+            _ => Verdict::Unjudged,
+        }
+    }
+
     /// Loads, flies and scores one point, stopping the flight once its lower bound of J exceeds
     /// `threshold` (a `pruned` outcome, [`crate::flight`]). `None` when `stop` was raised during
     /// the flight (nothing is recorded of it).
@@ -299,24 +322,7 @@ impl Study {
                         }
                         None => {
                             let termination = out.termination.kind();
-                            let feasibility = match self.floors {
-                                Some(floors) if termination == "completed" => {
-                                    let f = candidate_verdict(
-                                        &settings,
-                                        termination,
-                                        &out.metrics,
-                                        floors,
-                                    );
-                                    if f.feasible {
-                                        Verdict::Feasible
-                                    } else {
-                                        Verdict::Infeasible {
-                                            violations: f.violations,
-                                        }
-                                    }
-                                }
-                                _ => Verdict::Unjudged,
-                            };
+                            let feasibility = self.verdict(&settings, termination, &out.metrics);
                             Outcome {
                                 termination: termination.into(),
                                 reason: out.termination.reason(),

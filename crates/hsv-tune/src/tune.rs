@@ -901,6 +901,63 @@ pub fn assignments(
     Ok(out)
 }
 
+/// The header's lines on the best candidate: its J and terms, how it ended, and its metrics.
+fn best_lines(b: &Evaluation) -> Vec<String> {
+    let mut lines = vec![format!(
+        "Best: candidate {} with J = {:.6} (velocity {:.6}, altitude {:.6}, saturation {:.6}, delta_e rate {:.6}, phi rate {:.6}), {}: {}",
+        b.index,
+        b.cost.total,
+        b.cost.velocity,
+        b.cost.altitude,
+        b.cost.saturation,
+        b.cost.delta_e_rate,
+        b.cost.phi_rate,
+        b.outcome.termination,
+        b.outcome.reason
+    )];
+    if let Some(m) = &b.outcome.metrics {
+        lines.push(format!(
+            "  RMSE e_V = {:.6} ft/s, RMSE e_h = {:.6} ft, RMS s_h = {:.6} ft, max |e_V| = {:.6} ft/s, max |e_h| = {:.6} ft,",
+            m.rmse_e_v_ft_s, m.rmse_e_h_ft, m.rms_s_h_ft, m.max_abs_e_v_ft_s, m.max_abs_e_h_ft
+        ));
+        lines.push(format!(
+            "  phi saturated {:.4} %, delta_e saturated {:.4} % of control steps.",
+            100.0 * m.phi_saturated_fraction,
+            100.0 * m.delta_e_saturated_fraction
+        ));
+        lines.push(format!(
+            "  RMS delta_e rate = {:.6} deg/s, RMS phi rate = {:.6} 1/s.",
+            m.rms_delta_e_rate_deg_s, m.rms_phi_rate_per_s
+        ));
+    }
+    lines
+}
+
+/// The header's lines naming the search records beside the tuned file `out`.
+fn record_lines(out: &Path, record: &TuneRecord) -> Vec<String> {
+    let csv = search_csv_path(out);
+    let csv_name = csv.file_name().map_or_else(
+        || csv.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    let mut lines = vec![format!(
+        "Every candidate (one row each): {csv_name}, beside this file."
+    )];
+    if !record.widenings.is_empty() {
+        let first = round_csv_path(out, 1);
+        let name = first.file_name().map_or_else(
+            || first.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        lines.push(format!(
+            "Earlier widening rounds: {} (K = 1..{}), beside this file.",
+            name.replace("round1.", "roundK."),
+            record.widenings.len()
+        ));
+    }
+    lines
+}
+
 fn header(
     original: &Path,
     out: &Path,
@@ -946,32 +1003,8 @@ fn header(
         line(format!("  --param {p}"));
     }
     line(format!("Cost: {}", record.weights.describe()));
-    line(format!(
-        "Best: candidate {} with J = {:.6} (velocity {:.6}, altitude {:.6}, saturation {:.6}, delta_e rate {:.6}, phi rate {:.6}), {}: {}",
-        b.index,
-        b.cost.total,
-        b.cost.velocity,
-        b.cost.altitude,
-        b.cost.saturation,
-        b.cost.delta_e_rate,
-        b.cost.phi_rate,
-        b.outcome.termination,
-        b.outcome.reason
-    ));
-    if let Some(m) = &b.outcome.metrics {
-        line(format!(
-            "  RMSE e_V = {:.6} ft/s, RMSE e_h = {:.6} ft, RMS s_h = {:.6} ft, max |e_V| = {:.6} ft/s, max |e_h| = {:.6} ft,",
-            m.rmse_e_v_ft_s, m.rmse_e_h_ft, m.rms_s_h_ft, m.max_abs_e_v_ft_s, m.max_abs_e_h_ft
-        ));
-        line(format!(
-            "  phi saturated {:.4} %, delta_e saturated {:.4} % of control steps.",
-            100.0 * m.phi_saturated_fraction,
-            100.0 * m.delta_e_saturated_fraction
-        ));
-        line(format!(
-            "  RMS delta_e rate = {:.6} deg/s, RMS phi rate = {:.6} 1/s.",
-            m.rms_delta_e_rate_deg_s, m.rms_phi_rate_per_s
-        ));
+    for l in best_lines(b) {
+        line(l);
     }
     for l in edge_report(record) {
         line(l);
@@ -988,25 +1021,8 @@ fn header(
             line(format!("  {k} = {x}"));
         }
     }
-    let csv = search_csv_path(out);
-    let csv_name = csv.file_name().map_or_else(
-        || csv.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    );
-    line(format!(
-        "Every candidate (one row each): {csv_name}, beside this file."
-    ));
-    if !record.widenings.is_empty() {
-        let first = round_csv_path(out, 1);
-        let name = first.file_name().map_or_else(
-            || first.display().to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        );
-        line(format!(
-            "Earlier widening rounds: {} (K = 1..{}), beside this file.",
-            name.replace("round1.", "roundK."),
-            record.widenings.len()
-        ));
+    for l in record_lines(out, record) {
+        line(l);
     }
     h
 }

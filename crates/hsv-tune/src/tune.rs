@@ -667,7 +667,7 @@ pub fn search_csv_path(out: &Path) -> PathBuf {
 
 /// The record's best as the `--set` overrides its flight had beyond the record's base
 /// overrides: one per scenario key of the box, a `:scale` group's factor times the scenario's
-/// value there, an integer key rounded — what [`Study`] flew (`scenario` is the searched one).
+/// value there, an integer key rounded — what the search flew (`scenario` is the searched one).
 pub fn best_overrides(scenario: &Path, record: &TuneRecord) -> Result<Vec<String>> {
     let dims = record.space.iter().map(ParamSpec::dim).collect();
     let study = Study::new(scenario, &record.base_overrides, dims, &[], record.weights)?;

@@ -6,8 +6,10 @@
 //! - the **cases** (id, scenario): the plant, references and perturbations;
 //! - the **methods**: the case a method is tuned on (`tuned-on`), where its control tables come
 //!   from (`control`: a scenario whose `[controller]` and `[observer]` tables replace the case's;
-//!   the case's own when absent), `--set` overrides, and the search box (`params`, the `hsv tune
-//!   --param` syntax, brace groups and `:scale` included);
+//!   the case's own when absent), `--set` overrides, the search box (`params`, the `hsv tune
+//!   --param` syntax, brace groups and `:scale` included), and optionally `on-seeds-of`: another
+//!   method whose seed-k best each of its seed-k runs has set under its own box (the observers on
+//!   the SMPC's seeds);
 //! - the procedure: `seeds`, `budget`, `method` (lhs), `cost` (smooth), `widen`, `max-widenings`,
 //!   `pareto`.
 //!

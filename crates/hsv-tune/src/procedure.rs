@@ -573,19 +573,13 @@ fn seed_settings(
     base_id: &str,
 ) -> Result<BTreeMap<u64, Vec<String>>> {
     let json_path = options.out.join("study.json");
-    let earlier = || -> Option<MethodResult> {
-        let text = std::fs::read_to_string(&json_path).ok()?;
-        let old: StudyRecord = serde_json::from_str(&text).ok()?;
-        (old.variant == options.variant && old.seeds == m.seeds)
-            .then(|| old.methods.into_iter().find(|x| x.id == base_id))
-            .flatten()
+    let found = match ran.iter().find(|x| x.id == base_id) {
+        Some(b) => Some(b.clone()),
+        None => earlier_record(&json_path)?
+            .filter(|old| old.variant == options.variant && old.seeds == m.seeds)
+            .and_then(|old| old.methods.into_iter().find(|x| x.id == base_id)),
     };
-    let Some(b) = ran
-        .iter()
-        .find(|x| x.id == base_id)
-        .cloned()
-        .or_else(earlier)
-    else {
+    let Some(b) = found else {
         return Err(TuneError::Study(format!(
             "method `{id}` sits on the seeds of `{base_id}` (on-seeds-of), which has no result \
              here: run `{base_id}` first (add --only {base_id}), with the same variant and seeds \
@@ -1055,6 +1049,17 @@ fn pareto_flights(
         .collect())
 }
 
+/// The record of an earlier run at `json_path` (`None` when there is none; an error when it does
+/// not read as one).
+fn earlier_record(json_path: &Path) -> Result<Option<StudyRecord>> {
+    let Ok(text) = std::fs::read_to_string(json_path) else {
+        return Ok(None);
+    };
+    serde_json::from_str(&text)
+        .map(Some)
+        .map_err(|e| TuneError::Study(format!("reading {}: {e}", json_path.display())))
+}
+
 /// `study.json`: the methods that ran, with (under `only`) the others' results of an earlier run
 /// kept, in manifest order.
 fn write_record(
@@ -1066,9 +1071,7 @@ fn write_record(
     let kind = m.cost_kind().map_err(TuneError::Study)?;
     let json_path = options.out.join("study.json");
     if !options.only.is_empty() {
-        if let Ok(text) = std::fs::read_to_string(&json_path) {
-            let old: StudyRecord = serde_json::from_str(&text)
-                .map_err(|e| TuneError::Study(format!("reading {}: {e}", json_path.display())))?;
+        if let Some(old) = earlier_record(&json_path)? {
             for o in old.methods {
                 if !methods.iter().any(|x| x.id == o.id) {
                     methods.push(o);
